@@ -38,7 +38,7 @@ test-all: $(STAMP)
 
 ## bench: benchmarks (print inputs, machine and ratios; never asserted)
 bench: $(STAMP)
-	cd benchmarks && ../$(PY) bench_rk4.py && ../$(PY) bench_bifurcation.py && ../$(PY) bench_resonance.py && ../$(PY) bench_map.py && ../$(PY) bench_yardstick.py
+	cd benchmarks && ../$(PY) bench_rk4.py && ../$(PY) bench_train.py && ../$(PY) bench_bifurcation.py && ../$(PY) bench_resonance.py && ../$(PY) bench_map.py && ../$(PY) bench_yardstick.py
 
 ## figures: regenerate the figures shown in README.md and docs/
 figures: $(STAMP)

@@ -1,6 +1,7 @@
 """Benchmark: the paper's bifurcation diagram at full fidelity.
 
-The full 24-DOF model (both meshes, four bearings of 16 balls), >= 400 excitation
+The paper configuration as a train (24 DOF: both helices, four ball bearings of 16 balls;
+``--config`` names another built-in or a file) through the train kernel, >= 400 excitation
 frequencies, 500 transient and 300 recorded excitation periods, 256 RK4 steps per
 period, one sweep direction with continuation lanes, Poincaré samples and statistics
 only. Prints the machine, the inputs, the wall time, point-steps per second and the
@@ -36,6 +37,7 @@ def machine() -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--config", default="paper", help="built-in configuration or TOML file (default paper)")
     ap.add_argument("--points", type=int, default=400)
     ap.add_argument("--transient", type=int, default=500)
     ap.add_argument("--recorded", type=int, default=300)
@@ -45,13 +47,13 @@ def main() -> None:
     ap.add_argument("--json", help="write the numbers to this file")
     args = ap.parse_args()
 
-    from herringbone.config import load_config
+    from herringbone.config.run import load_run
     from herringbone.results.bifurcation import bifurcation
 
     info = {"machine": machine(), "inputs": vars(args)}
     print("machine:", json.dumps(info["machine"]))
     print("inputs: ", json.dumps(info["inputs"]))
-    cfg = load_config("paper")
+    cfg = load_run(args.config)
     values = np.linspace(0.5, 2.5, args.points)
     # warm-up: JIT compile or cache load, timed separately
     t0 = time.perf_counter()

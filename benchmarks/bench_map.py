@@ -1,10 +1,12 @@
 """Benchmark: a 100 x 100 regime map on 2 local dask workers against the same points in one process.
 
-Both runs evaluate the same points with the same settings (`herringbone.distributed.evaluate`):
+The paper configuration as a train (frozen cage, 0.2 um transmission error), frequency x mesh
+damping. Both runs evaluate the same points with the same settings
+(`herringbone.distributed.evaluate.evaluate_points`, the train kernel):
 the distributed run through `run_map` (a LocalCluster of 2 single-threaded worker processes on
 loopback, chunks written to a Zarr store), the in-process run as one batched evaluation per
 chunk of 512 points with numba's threads on both cores. Prints the machine, the inputs, both
-throughputs in points per second and their ratio (the issue asks for >= 80 %).
+throughputs in points per second and their ratio (issue 13's target: >= 0.9).
 Run: ``.venv/bin/python benchmarks/bench_map.py [--n 100]``.
 """
 
@@ -33,23 +35,22 @@ def main() -> None:
     ap.add_argument("--json")
     args = ap.parse_args()
 
-    from herringbone.config import load_config, with_values
+    from herringbone.config.run import load_run
     from herringbone.distributed.evaluate import MapSettings, configs_on_grid, evaluate_points
     from herringbone.distributed.map import MapSpec, run_map
-    from herringbone.model.assembly import build_model
-    from herringbone.model.nondim import nondimensionalise
-    from herringbone.systems.statics import static_equilibrium
+    from herringbone.systems.train_statics import static_equilibrium
 
     info = {"machine": machine(), "inputs": vars(args)}
     print("machine:", json.dumps(info["machine"]))
     print("inputs: ", json.dumps(info["inputs"]))
-    cfg = with_values(load_config("paper"), {"bearings.cage": "frozen", "mesh.te_amplitude_um": 0.2})
+    cfg = load_run("paper", {"bearings.cage": "frozen", "mesh.te_amplitude_um": 0.2})
     settings = MapSettings(args.steps_per_period, args.transient, args.recorded, args.lyapunov_periods, 16)
     spec = MapSpec(cfg, "frequency", (0.5, 2.5), args.n, "mesh_damping", (0.02, 0.3), args.n, settings, args.chunk)
     n_points = args.n * args.n
+    xp, yp = (par.paths for par in spec.parameters())  # the configuration paths run_map varies
 
     # warm-up of this process (compile or cache load)
-    small = configs_on_grid(cfg, ("excitation.frequency_ratio",), ("mesh.damping_ratio",), spec.grid()[:8])
+    small = configs_on_grid(cfg, xp, yp, spec.grid()[:8])
     evaluate_points(small, MapSettings(args.steps_per_period, 2, 4, 10, 16))
 
     tmp = Path(tempfile.mkdtemp())
@@ -58,11 +59,10 @@ def main() -> None:
         res = run_map(spec, tmp / "map.zarr", n_workers=2)
         t_dist = time.perf_counter() - t0
         grid = spec.grid()
-        guess = static_equilibrium(nondimensionalise(build_model(cfg))).q
+        guess = static_equilibrium(cfg.spec()).q  # as compute_chunk: the base point's, for every point
         t0 = time.perf_counter()
         for start in range(0, n_points, 512):
-            cfgs = configs_on_grid(cfg, ("excitation.frequency_ratio",), ("mesh.damping_ratio",),
-                                   grid[start:start + 512])
+            cfgs = configs_on_grid(cfg, xp, yp, grid[start:start + 512])
             evaluate_points(cfgs, settings, guess=guess)
         t_in = time.perf_counter() - t0
     finally:

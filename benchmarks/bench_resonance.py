@@ -1,8 +1,10 @@
 """Benchmark: frequency-response curves by harmonic balance and pseudo-arclength continuation.
 
 (a) the single-DOF dead-zone model, 9 harmonics, >= 200 points, with Floquet stability;
-(b) the full 24-DOF model (reproduction configuration, frozen cage), 9 harmonics, with
-Floquet stability by the compiled kernel. Prints the machine, the inputs and the times.
+(b) the paper configuration as a train (24 DOF, frozen cage, 0.2 um transmission error;
+``herringbone.resonance.train.train_second_order``), 9 harmonics, from omega_e 2.5 down to 0.5,
+then Floquet stability by the compiled train kernel (``train_branch_stability``). Prints the
+machine, the inputs and the times.
 Run: ``.venv/bin/python benchmarks/bench_resonance.py``.
 """
 
@@ -23,11 +25,9 @@ def main() -> None:
     ap.add_argument("--json")
     args = ap.parse_args()
 
-    from herringbone.config import load_config, with_values
-    from herringbone.model.assembly import build_model
-    from herringbone.model.nondim import nondimensionalise
+    from herringbone.config.run import load_run
     from herringbone.resonance.continuation import continue_branch
-    from herringbone.resonance.gear import gear_branch_stability, gear_second_order
+    from herringbone.resonance.train import train_branch_stability, train_second_order
     from herringbone.resonance.hb import dead_zone_system
     from herringbone.resonance.multiple_scales import projection_factor
 
@@ -40,16 +40,15 @@ def main() -> None:
     t_sdof = time.perf_counter() - t0
     print(f"single-DOF dead zone: {len(br.w)} points, H = {args.harmonics}, N = {args.sdof_samples}, with Floquet: "
           f"{t_sdof:.2f} s ({br.status}, {len(br.folds)} folds)")
-    cfg = with_values(load_config("paper"), {"bearings.cage": "frozen", "mesh.te_amplitude_um": 0.2,
-                                             "excitation.frequency_ratio": 2.5})
-    dm = nondimensionalise(build_model(cfg))
+    spec = load_run("paper", {"bearings.cage": "frozen", "mesh.te_amplitude_um": 0.2,
+                              "excitation.frequency_ratio": 2.5}).spec()
     t0 = time.perf_counter()
-    gb = continue_branch(gear_second_order(dm), 2.5, 0.5, args.harmonics, N=args.gear_samples, max_step=0.02)
+    gb = continue_branch(train_second_order(spec), 2.5, 0.5, args.harmonics, N=args.gear_samples, max_step=0.02)
     t_cont = time.perf_counter() - t0
-    gb = gear_branch_stability(dm, gb)
+    gb = train_branch_stability(spec, gb)
     t_gear = time.perf_counter() - t0
-    print(f"24-DOF model: {len(gb.w)} points, H = {args.harmonics}, N = {args.gear_samples}: continuation "
-          f"{t_cont:.1f} s, with Floquet stability {t_gear:.1f} s ({gb.status}); bifurcations: "
+    print(f"paper train, {spec.n_dof} DOF: {len(gb.w)} points, H = {args.harmonics}, N = {args.gear_samples}: "
+          f"continuation {t_cont:.1f} s, with Floquet stability {t_gear:.1f} s ({gb.status}); bifurcations: "
           + ", ".join(f"{b['kind']} {b['w']:.3f}" for b in gb.bifurcations))
     info.update({"sdof_points": len(br.w), "sdof_s": t_sdof, "gear_points": len(gb.w), "gear_continuation_s": t_cont,
                  "gear_total_s": t_gear})

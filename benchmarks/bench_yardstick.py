@@ -1,13 +1,15 @@
 #!/usr/bin/env python
-"""The compiled numba RK4 kernel against the C yardstick (issue 13), measured side by side.
+"""The compiled numba train kernel against the C yardstick (issue 13), measured side by side.
 
-Both integrate the same batch: a frequency sweep of the paper configuration (``--points`` values of
+Both integrate the same batch: a frequency sweep of the paper train (``--points`` values of
 excitation.frequency_ratio spread over ``--sweep``), started from the static equilibrium, for
 ``--periods`` excitation periods of ``--steps-per-period`` RK4 steps, on ``--threads`` threads
-(numba's threads for the kernel, OpenMP's for the yardstick). The yardstick
-(``benchmarks/yardstick/paper_rk4.c``) is compiled here with the system's C compiler
-(``yardstick/build.py``; AVX-512 path when the CPU has it); without a compiler its rows are
-skipped, and the script says so.
+(numba's threads for the kernel, OpenMP's for the yardstick). The kernel runs through
+``TrainBatch.advance`` (``herringbone.systems.train_batch``); the yardstick
+(``benchmarks/yardstick/paper_rk4.c``) gets the same specs packed into its own 24-DOF layout
+(``yardstick/pack.py``, states permuted into its DOF order and back) and is compiled here with
+the system's C compiler (``yardstick/build.py``; AVX-512 path when the CPU has it); without a
+compiler its rows are skipped, and the script says so.
 
 Reported: point-steps per second (one RK4 step of one point) of each, the best of ``--repeats``
 timings taken alternately (so both see the same machine load), by the wall clock and per second of
@@ -32,36 +34,41 @@ import bench_rk4  # noqa: F401  (sets single-threaded BLAS before NumPy is impor
 import numpy as np
 from bench_rk4 import _fmt_rate, machine_info
 from yardstick import build as yb
+from yardstick.pack import pack
 
 
 def sweep_batch(points: int, lo: float, hi: float):
-    """The paper configuration at ``points`` frequency ratios in [lo, hi], and its static equilibrium."""
-    from herringbone.config import load_config, with_values
-    from herringbone.systems.gear import gear_batch
-    from herringbone.systems.statics import static_equilibrium
+    """The paper train at ``points`` frequency ratios in [lo, hi] (a TrainBatch), and its static
+    equilibrium state (48,) in the train's DOF order."""
+    from herringbone.config.run import load_run
+    from herringbone.systems.train_batch import train_batch
+    from herringbone.systems.train_statics import static_equilibrium
 
-    cfg = load_config("paper")
-    cfgs = [with_values(cfg, {"excitation.frequency_ratio": float(w)}) for w in np.linspace(lo, hi, points)]
-    batch = gear_batch(cfgs)
-    eq = static_equilibrium(batch.points[0])
-    return batch, eq
+    specs = [load_run("paper", {"excitation.frequency_ratio": float(w)}).spec() for w in np.linspace(lo, hi, points)]
+    eq = static_equilibrium(specs[0])
+    if not eq.success:
+        raise RuntimeError(f"the static equilibrium of the paper train failed: {eq.message}")
+    return train_batch(specs), eq.state
 
 
-def make_runner(batch, y0: np.ndarray, n_steps: int, spp: int, yard=None, threads: int = 0):
-    """A function running ``n_steps`` from ``y0`` (48,) for every point; returns (final state, diverged_at)."""
+def make_runner(batch, y0: np.ndarray, n_steps: int, spp: int, yard=None, arrays=None, threads: int = 0):
+    """A function running ``n_steps`` from ``y0`` (48,) for every point; returns (final state in the
+    train's order, diverged_at). With ``yard``, the C yardstick on the packed ``arrays`` (its state
+    permuted into its DOF order once, outside the timing, and back after)."""
     P = batch.size
     Y0 = np.ascontiguousarray(np.repeat(y0.reshape(48, 1), P, axis=1))
     out = np.zeros((0, 48, P))
-    args = batch.kernel_args()
+    if yard is not None:
+        Y0 = arrays.to_paper_order(Y0)
 
     def run():
         y = Y0.copy()
         d = np.full(P, -1, dtype=np.int64)
         if yard is None:
             batch.advance(y, 0, n_steps, spp, out, 0, spp, d)
-        else:
-            yard(y, 0, n_steps, spp, 0.0, spp, out, 0, d, 1e9, *args, n_threads=threads)
-        return y, d
+            return y, d
+        yard.advance(arrays, y, 0, n_steps, spp, out, 0, spp, d, n_threads=threads)
+        return arrays.to_train_order(y), d
 
     return run
 
@@ -108,28 +115,29 @@ def main(argv=None) -> int:
     spp = args.steps_per_period
     n_steps = args.periods * spp
 
-    batch, eq = sweep_batch(args.points, *args.sweep)
-    runners = {"numba": make_runner(batch, eq.state, n_steps, spp)}
+    batch, y0 = sweep_batch(args.points, *args.sweep)
+    arrays = pack(batch)
+    runners = {"numba": make_runner(batch, y0, n_steps, spp)}
     builds = {}
     skipped = None
     try:
-        builds["C yardstick"] = yb.build(specialize_for=batch.kernel_args())
+        builds["C yardstick"] = yb.build(specialize_for=arrays)
         if args.variants:
             builds["C runtime topo"] = yb.build()
-            builds["C plain"] = yb.build(specialize_for=batch.kernel_args(), intrinsics=False)
+            builds["C plain"] = yb.build(specialize_for=arrays, intrinsics=False)
     except yb.YardstickUnavailable as exc:
         skipped = str(exc)
     for label, yard in builds.items():
-        runners[label] = make_runner(batch, eq.state, n_steps, spp, yard=yard, threads=threads)
+        runners[label] = make_runner(batch, y0, n_steps, spp, yard=yard, arrays=arrays, threads=threads)
 
     # warm-up (numba's cache or JIT, first C call), excluded
-    make_runner(batch, eq.state, 1, spp)()
+    make_runner(batch, y0, 1, spp)()
     for yard in builds.values():
-        make_runner(batch, eq.state, 1, spp, yard=yard, threads=threads)()
+        make_runner(batch, y0, 1, spp, yard=yard, arrays=arrays, threads=threads)()
 
     mach = machine_info()
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
-    print("numba kernel vs C yardstick: herringbone 24-DOF gear model, paper configuration")
+    print("numba train kernel (TrainBatch.advance) vs C yardstick: the paper train (24 DOF)")
     print(f"  machine : {mach['cpu']} ({', '.join(mach['simd'])}); {mach['physical_cores']} physical cores, "
           f"{mach['usable_cpus']} usable CPUs; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}"
           if load else f"  machine : {mach['cpu']}")

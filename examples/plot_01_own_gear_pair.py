@@ -28,12 +28,12 @@ drawing = {
     "gears.profile_shift_gear": -0.1,
     "stiffness.plane": "transverse",  # ISO's stiffness is a transverse-plane quantity
 }
-cfg = hb.with_values(hb.load_config("paper"), drawing)
-model = hb.build_model(cfg)
+run = hb.load_run("paper", drawing)
+spec = run.spec()  # the assembled train: here the paper's two shafts with the new pair
 
 # %%
 # The stiffness report: geometry, ISO 6336 quantities, the mesh wave and its Fourier series.
-report = stiffness_report(model)
+report = stiffness_report(spec)
 for section, rows in report.items():
     print(section)
     for key, value, unit, meaning in rows:
@@ -43,13 +43,13 @@ for section, rows in report.items():
 # One mesh period of the rectangular stiffness wave of each helix (normal mesh line, N/m), and
 # the truncated Fourier series the equations of motion use. Both helices have the same mesh phase
 # here (``stiffness.mesh_phase_line2 = 0.5`` would stagger them by half a mesh period), so the
-# two lines' curves lie on top of each other.
+# two helices' curves lie on top of each other.
 s = np.linspace(0.0, 2.0, 801)  # time in mesh periods
 fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
-for line, wave in enumerate(model.waves, start=1):
-    ax.plot(s, wave.value(s % 1.0) / 1e6, label=f"line {line}, rectangular wave")
-    ax.plot(s, wave.series(s, model.fourier_order) / 1e6, "--",
-            label=f"line {line}, {model.fourier_order} harmonics")
+for helix in spec.info["helices"]:
+    ax.plot(s, helix.wave.value(s % 1.0) / 1e6, label=f"helix {helix.name}, rectangular wave")
+    ax.plot(s, helix.wave.series(s, helix.fourier_order) / 1e6, "--",
+            label=f"helix {helix.name}, {helix.fourier_order} harmonics")
 ax.set_xlabel("time / mesh period")
 ax.set_ylabel("mesh stiffness [N/um]")
 ax.legend(fontsize="small")

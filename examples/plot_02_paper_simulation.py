@@ -2,7 +2,7 @@
 Simulate the paper configuration
 ================================
 
-One operating point of the 24-DOF model of the built-in ``paper`` configuration, integrated by
+One operating point of the built-in ``paper`` configuration, integrated by
 the compiled RK4 from the static equilibrium, and the paper's mesh-response figures (Figs. 9-13
 layout). The command line equivalent is ``herringbone simulate paper -o out/run``.
 
@@ -15,15 +15,15 @@ import matplotlib.pyplot as plt
 
 import herringbone as hb
 
-cfg = hb.with_values(hb.load_config("paper"), {"excitation.frequency_ratio": 1.0})
-model = hb.build_model(cfg)
-result = hb.simulate(model, steps_per_period=128, transient_periods=100, recorded_periods=20)
+run = hb.load_run("paper", {"excitation.frequency_ratio": 1.0})
+result = hb.simulate(run, steps_per_period=128, transient_periods=100, recorded_periods=20)
 print(result)
 
 # %%
-# The result is a labelled :class:`xarray.Dataset`, with units in the attributes.
+# The result is a labelled :class:`xarray.Dataset`, with units in the attributes and the elements'
+# names as coordinates: helices ``main.1`` and ``main.2``, bearings ``A1`` ... ``B2``.
 ds = result.dataset
-delta1 = ds.mesh_deflection.sel(line=1)
+delta1 = ds.mesh_deflection.sel(helix="main.1")
 print(delta1.attrs.get("units"), float(delta1.min()), float(delta1.max()))
 
 # %%
@@ -32,6 +32,6 @@ result.plot_mesh_response()
 plt.show()
 
 # %%
-# Dynamic mesh forces of both lines.
+# Dynamic mesh forces of both helices.
 result.plot_mesh_force()
 plt.show()

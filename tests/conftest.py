@@ -9,23 +9,11 @@ matplotlib.use("Agg")
 import pytest
 
 from herringbone.config import load_config, with_values
-from herringbone.model.assembly import build_model
-from herringbone.model.nondim import nondimensionalise
 
 
 @pytest.fixture(scope="session")
 def paper_config():
     return load_config("paper")
-
-
-@pytest.fixture(scope="session")
-def paper_model(paper_config):
-    return build_model(paper_config)
-
-
-@pytest.fixture(scope="session")
-def paper_nd(paper_model):
-    return nondimensionalise(paper_model)
 
 
 def variant(**overrides):

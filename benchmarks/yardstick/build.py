@@ -1,9 +1,10 @@
 """Compile the C yardstick (``paper_rk4.c``) with the system's C compiler and call it through ctypes.
 
-The yardstick is a hand-tuned C implementation of the same right-hand side and batched RK4 step
-loop as the compiled numba kernel (:func:`herringbone.kernels.gear_rk4.rk4_run`). It takes the
-same packed parameter arrays (``GearBatch.kernel_args()``, in
-:data:`herringbone.kernels.gear_rk4.PARAM_ORDER`), so nothing about the model is re-derived here.
+The yardstick is a hand-tuned C implementation of the right-hand side and batched RK4 step loop
+of the paper train (the 24-DOF herringbone model), the same equations as the package's train
+kernel (:class:`herringbone.systems.train_batch.TrainBatch`). It takes its own packed arrays
+(:mod:`yardstick.layout`), which :func:`yardstick.pack.pack` fills from the train's spec, so
+nothing about the model is re-derived here.
 
 The compiler is the first of ``$CC``, ``cc``, ``gcc``, ``clang`` on the PATH (``shutil.which``). The
 shared library goes to a cache folder under the system's temporary directory (never into the
@@ -21,13 +22,14 @@ A fallback is logged and recorded in ``Yardstick.info.fallbacks``. ``build(speci
 also compiles in the topology of those packed arrays (a generated header), which is what the
 benchmark measures.
 
-Usage::
+Usage (states in the yardstick's DOF order: ``arrays.to_paper_order`` / ``to_train_order``)::
 
     from yardstick.build import build
-    yard = build(specialize_for=batch.kernel_args())
-    yard(y, 0, n_steps, steps_per_period, 0.0, steps_per_period, out, 0, diverged_at, 1e9,
-         *batch.kernel_args())                      # the argument list of gear_rk4.rk4_run
-    yard.rhs(psi, y, *batch.kernel_args())          # the argument list of gear_rk4.rhs_batch
+    from yardstick.pack import pack
+    arrays = pack(batch)                            # a TrainBatch of the paper train
+    yard = build(specialize_for=arrays)
+    yard.advance(arrays, y, 0, n_steps, steps_per_period, out, 0, record_every, diverged_at)
+    yard.rhs(arrays, psi, y)                        # (48, P)
 """
 
 from __future__ import annotations
@@ -39,13 +41,18 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from herringbone.errors import HerringboneError
-from herringbone.kernels.gear_rk4 import NQ, NS, PARAM_ORDER
+
+from .layout import INTEGER as _INTEGER
+from .layout import NQ, NS, PARAM_ORDER
+from .layout import SHAPES as _SHAPES
+from .layout import TOPOLOGY as _TOPOLOGY
 
 __all__ = ["SOURCE", "BuildInfo", "Yardstick", "YardstickUnavailable", "build", "find_compiler"]
 
@@ -122,22 +129,6 @@ class _Params(ctypes.Structure):
     ]
 
 
-# Shapes of the packed arrays: symbols P (points), ne (elements), nk (DOFs per mesh), nh (harmonics),
-# nb (bearings), z (largest number of balls); integers are fixed sizes. None: a scalar.
-_SHAPES = {
-    "minv": (NQ, "P"), "el_i": ("ne",), "el_j": ("ne",), "el_k": ("ne", "P"), "el_c": ("ne", "P"),
-    "mesh_dof": (2, "nk"), "mesh_g": (2, "nk", "P"), "kap0": (2, "P"), "kap_a": (2, "nh", "P"),
-    "kap_b": (2, "nh", "P"), "mesh_c": (2, "P"), "mesh_b": (2, "P"), "contact_only": None,
-    "te_amp": (2, "P"), "te_phase": (2,), "f_const": (NQ, "P"), "f_fluct": (NQ, "P"), "fluct_ratio": None,
-    "brg_dof": ("nb", 2), "brg_kn": ("nb", "P"), "brg_clear": ("nb", "P"), "brg_exp": ("nb",),
-    "n_balls": ("nb",), "cage_ratio": ("nb",), "cage_phase": ("nb",), "ball_c0": ("nb", "z"),
-    "ball_s0": ("nb", "z"), "omega": ("P",),
-}
-_INTEGER = {"el_i", "el_j", "mesh_dof", "brg_dof", "n_balls"}
-#: Arrays fixed at compile time by ``build(specialize_for=...)``.
-_TOPOLOGY = ("el_i", "el_j", "mesh_dof", "brg_dof", "n_balls", "brg_exp")
-
-
 # ----------------------------------------------------------------------------------------------
 # compiling
 # ----------------------------------------------------------------------------------------------
@@ -191,13 +182,10 @@ def _compile(cc: str, version: str, flags: tuple[str, ...], cache: Path) -> tupl
     return lib, ""
 
 
-def _topology_header(params, cache: Path) -> tuple[Path, dict]:
-    """A header fixing the topology of ``params`` (kernel arrays in PARAM_ORDER) at compile time."""
-    if len(params) != len(PARAM_ORDER):
-        raise ValueError(f"specialize_for must be the {len(PARAM_ORDER)} packed kernel arrays in PARAM_ORDER "
-                         f"(GearBatch.kernel_args()), got {len(params)}")
-    a = dict(zip(PARAM_ORDER, params))
-    _pack(params, np.asarray(a["omega"]).shape[-1])  # the same checks as a call
+def _topology_header(arrays, cache: Path) -> tuple[Path, dict]:
+    """A header fixing the topology of the packed ``arrays`` at compile time."""
+    a = _named(arrays)
+    _pack(a, np.asarray(a["omega"]).shape[-1])  # the same checks as a call
     topo = {name: np.ascontiguousarray(a[name], dtype=np.int64 if name in _INTEGER else np.float64)
             for name in _TOPOLOGY}
     topo["contact_only"] = bool(a["contact_only"])
@@ -243,8 +231,8 @@ def build(cache_dir: str | os.PathLike | None = None, native: bool = True, block
     block_width : int, optional
         Points per block (``-DYARD_BW``; a multiple of 8 on AVX-512); default 8 with the topology
         compiled in and AVX-512, else 16.
-    specialize_for : sequence of arrays, optional
-        Packed kernel arrays (``GearBatch.kernel_args()``) whose topology (the DOF indices of the
+    specialize_for : PaperArrays or dict, optional
+        Packed arrays (:func:`yardstick.pack.pack`) whose topology (the DOF indices of the
         elements, meshes and bearings, the numbers of harmonics and balls, the contact exponents,
         contact-only damping) is compiled in as constants, so the compiler unrolls those loops.
         The library then only accepts arrays of that topology. Default: read at run time.
@@ -271,7 +259,7 @@ def build(cache_dir: str | os.PathLike | None = None, native: bool = True, block
         extra += ("-DYARD_NO_AVX512",)
     topo = None
     if specialize_for is not None:
-        header, topo = _topology_header(tuple(specialize_for), cache)
+        header, topo = _topology_header(specialize_for, cache)
         extra += ("-include", str(header))
     if native:
         attempts = [_COMMON + _NATIVE + _OPENMP + extra, _COMMON + _NATIVE + extra,
@@ -301,14 +289,26 @@ def _check_range(name: str, a: np.ndarray, lo: int, hi: int) -> None:
         raise ValueError(f"{name} contains {bad}, out of range; valid: integers in {lo}..{hi}")
 
 
-def _pack(params: tuple, n_points: int) -> tuple[_Params, list]:
-    """The ctypes parameter record of the packed kernel arrays, with the arrays it points into."""
-    if len(params) != len(PARAM_ORDER):
-        raise ValueError(f"expected the {len(PARAM_ORDER)} packed kernel arrays in PARAM_ORDER "
-                         f"({', '.join(PARAM_ORDER)}), got {len(params)} arguments")
+def _named(arrays) -> dict:
+    """The packed arrays by name, from a :class:`yardstick.pack.PaperArrays` or a dict keyed by PARAM_ORDER."""
+    a = getattr(arrays, "arrays", arrays)
+    if not isinstance(a, Mapping):
+        raise ValueError(f"arrays must be the packed arrays (yardstick.pack.PaperArrays, or a dict keyed by the "
+                         f"names of yardstick.layout.PARAM_ORDER); got {type(arrays).__name__}")
+    missing = [n for n in PARAM_ORDER if n not in a]
+    unknown = [str(n) for n in a if n not in PARAM_ORDER]
+    if missing or unknown:
+        raise ValueError(f"the packed arrays lack {', '.join(missing) or 'nothing'} and have unknown entries "
+                         f"{', '.join(unknown) or 'none'}; valid names: {', '.join(PARAM_ORDER)}")
+    return dict(a)
+
+
+def _pack(named: dict, n_points: int) -> tuple[_Params, list]:
+    """The ctypes parameter record of the packed arrays (by name), with the arrays it points into."""
     arrays: dict = {}
     dims = {"P": n_points}
-    for name, value in zip(PARAM_ORDER, params):
+    for name in PARAM_ORDER:
+        value = named[name]
         shape = _SHAPES[name]
         if shape is None:
             arrays[name] = value
@@ -373,10 +373,10 @@ class Yardstick:
                               max_threads=int(info[3]), specialized=topology is not None,
                               fallbacks=tuple(fallbacks))
 
-    def _params(self, params: tuple, n_points: int) -> tuple[_Params, list]:
-        prm, keep = _pack(params, n_points)
+    def _params(self, arrays, n_points: int) -> tuple[_Params, list]:
+        got = _named(arrays)
+        prm, keep = _pack(got, n_points)
         if self._topology is not None:
-            got = dict(zip(PARAM_ORDER, params))
             for name in (*_TOPOLOGY, "contact_only"):
                 if not np.array_equal(np.asarray(got[name]), np.asarray(self._topology[name])):
                     raise ValueError(f"{name} = {np.asarray(got[name]).tolist()} differs from the topology this "
@@ -387,12 +387,34 @@ class Yardstick:
                                  f"was compiled for {self._topology['n_harm']} and {self._topology['zmax']}")
         return prm, keep
 
-    def __call__(self, y, step0, n_steps, steps_per_period, psi0, record_every, out, rec0, diverged_at, limit,
-                 *params, n_threads: int = 0) -> None:
-        """Advance every point ``n_steps`` RK4 steps in place: the arguments and semantics of
-        :func:`herringbone.kernels.gear_rk4.rk4_run` (``params`` in ``PARAM_ORDER``).
+    def advance(self, arrays, y, step0, n_steps, steps_per_period, out, rec0, record_every, diverged_at,
+                psi0: float = 0.0, limit: float = 1e9, n_threads: int = 0) -> None:
+        """Advance every point ``n_steps`` RK4 steps in place, as ``TrainBatch.advance`` (same arguments
+        after ``arrays``).
 
-        ``n_threads`` <= 0 uses OpenMP's default (``OMP_NUM_THREADS`` or all cores).
+        Parameters
+        ----------
+        arrays : PaperArrays or dict
+            The packed arrays (:func:`yardstick.pack.pack`) of the P points.
+        y : ndarray (48, P)
+            States in the yardstick's DOF order (``arrays.to_paper_order``), advanced in place.
+        step0 : int
+            Global index of the first step (the phase at half-step j is psi0 + j pi / steps_per_period).
+        n_steps, steps_per_period : int
+            Steps to take; steps per excitation period 2 pi / omega of each point.
+        out : ndarray (n_records, 48, P)
+            Records: the state after every ``record_every``-th global step goes to ``out[rec0 + k]``
+            (while there is room).
+        rec0, record_every : int
+        diverged_at : ndarray (P,) int64
+            -1 for a live point; set to the step at which a state component left [-limit, limit]
+            (checked every period and at the end); points already >= 0 are not advanced.
+        psi0 : float
+            Phase at step 0.
+        limit : float
+            Divergence bound of every state component.
+        n_threads : int
+            OpenMP threads; <= 0 uses OpenMP's default (``OMP_NUM_THREADS`` or all cores).
         """
         if not isinstance(y, np.ndarray) or y.ndim != 2:
             raise ValueError(f"y must be a (48, P) float64 array; got {getattr(y, 'shape', type(y).__name__)}")
@@ -408,7 +430,7 @@ class Yardstick:
                 raise ValueError(f"{name} = {v!r} is out of range; valid: an integer >= 1")
         if int(rec0) < 0:
             raise ValueError(f"rec0 = {rec0!r} is out of range; valid: an integer >= 0")
-        prm, keep = self._params(params, P)
+        prm, keep = self._params(arrays, P)
         dbl = ctypes.POINTER(ctypes.c_double)
         status = self._run(ctypes.byref(prm), y.ctypes.data_as(dbl), int(step0), int(n_steps),
                            int(steps_per_period), float(psi0), int(record_every), out.ctypes.data_as(dbl),
@@ -418,13 +440,16 @@ class Yardstick:
         if status != 0:
             raise MemoryError("the C yardstick could not allocate its block storage")
 
-    def rhs(self, psi: float, y, *params) -> np.ndarray:
-        """dy/dtau of all points at excitation phase ``psi``; ``y`` (48, P); the arguments of
-        :func:`herringbone.kernels.gear_rk4.rhs_batch`. Returns an array of shape (48, P)."""
+    def rhs(self, arrays, psi: float, y) -> np.ndarray:
+        """dy/dtau of all points at excitation phase ``psi``, as ``TrainBatch.rhs``.
+
+        ``arrays``: the packed arrays (:func:`yardstick.pack.pack`); ``y`` (48, P) in the yardstick's
+        DOF order. Returns an array of shape (48, P) in the same order.
+        """
         y = np.ascontiguousarray(y, dtype=np.float64)
         if y.ndim != 2 or y.shape[0] != NS:
             raise ValueError(f"y has shape {y.shape}; valid: (48, P)")
-        prm, keep = self._params(params, y.shape[1])
+        prm, keep = self._params(arrays, y.shape[1])
         dy = np.empty_like(y)
         dbl = ctypes.POINTER(ctypes.c_double)
         status = self._rhs(ctypes.byref(prm), float(psi), y.ctypes.data_as(dbl), dy.ctypes.data_as(dbl))

@@ -1,9 +1,9 @@
 /*
  * The C yardstick of issue 13: the right-hand side and batched fixed-step RK4 loop of the
- * dimensionless 24-DOF herringbone model, the same arithmetic as the compiled numba kernel
- * (src/herringbone/kernels/gear_rk4.py), hand-tuned for speed. It lives in benchmarks/ and is
- * compiled at benchmark or test time by benchmarks/yardstick/build.py; it is not part of the
- * package.
+ * dimensionless 24-DOF herringbone model (the paper train), the same arithmetic as the package's
+ * compiled numba train kernel (herringbone.systems.train_batch.TrainBatch), hand-tuned for speed.
+ * It lives in benchmarks/ and is compiled at benchmark or test time by
+ * benchmarks/yardstick/build.py; it is not part of the package.
  *
  * Plain C99. With -march=native on a CPU with AVX-512 (__AVX512F__), the ball contacts of a
  * block are evaluated with 512-bit intrinsics and delta^1.5 = delta * sqrt(delta) comes from the
@@ -32,8 +32,9 @@
  * compositions (FMA contraction and the reciprocal square root change the last bits); it agrees
  * with it to round-off (tests/kernels/test_c_yardstick.py derives the tolerances).
  *
- * ABI (ctypes, see build.py): yard_params holds the packed arrays of the kernel
- * (herringbone.kernels.gear_rk4.PARAM_ORDER) as pointers to C-contiguous float64 / int64 data.
+ * ABI (ctypes, see build.py): yard_params holds the yardstick's packed arrays (the layout of
+ * benchmarks/yardstick/layout.py, PARAM_ORDER; filled from a train's spec by pack.py, the DOFs in
+ * the order layout.PAPER_DOFS) as pointers to C-contiguous float64 / int64 data.
  */
 
 #include <math.h>
@@ -127,7 +128,7 @@
 #define UNROLL
 #endif
 
-/* The packed kernel arrays; per-point ones have a trailing axis of n_points (C order). */
+/* The packed arrays (layout.py); per-point ones have a trailing axis of n_points (C order). */
 typedef struct {
     int64_t n_points, n_el, n_mesh_dof, n_harm, n_bear, zmax;
     const double *minv;                  /* (24, P) */
@@ -706,7 +707,7 @@ static int phase_init(const yard_params *q, yard_phase *ph, double psi0, int64_t
 }
 
 /*
- * Advance every point n_steps RK4 steps in place: the semantics of gear_rk4.rk4_run.
+ * Advance every point n_steps RK4 steps in place: the semantics of TrainBatch.advance.
  * y (48, P); out (n_records, 48, P); diverged_at (P,). n_threads <= 0: OpenMP's default.
  * Returns 0, or -1 when memory ran out.
  */

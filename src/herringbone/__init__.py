@@ -3,9 +3,10 @@
 Importing the package loads nothing heavy; the names below are imported on first use::
 
     import herringbone as hb
-    cfg = hb.with_values(hb.load_config("paper"), {"mesh.damping_ratio": 0.1})
-    model = hb.build_model(cfg)
-    result = hb.simulate(model)
+    run = hb.load_run("two-stage", {"meshes.*.damping_ratio": 0.1})   # or "paper", or a TOML file
+    spec = hb.build_train(run.train)        # the assembled train: DOFs, elements by family, scales
+    modes = hb.modal_analysis(spec)
+    result = hb.simulate(run)
     result.plot_mesh_response()
 """
 
@@ -21,11 +22,16 @@ _LAZY = {
     "with_values": "herringbone.config",
     "config_to_toml": "herringbone.config",
     "HerringboneConfig": "herringbone.config",
-    "build_model": "herringbone.model.assembly",
-    "nondimensionalise": "herringbone.model.nondim",
-    "static_equilibrium": "herringbone.systems.statics",
-    "modal_analysis": "herringbone.systems.modal",
-    "gear_batch": "herringbone.systems.gear",
+    "load_run": "herringbone.config.run",
+    "RunConfig": "herringbone.config.run",
+    "TrainConfig": "herringbone.config.train",
+    "load_train": "herringbone.config.train",
+    "parse_train": "herringbone.config.train",
+    "flat_to_train": "herringbone.config.flat",
+    "build_train": "herringbone.model.train",
+    "static_equilibrium": "herringbone.systems.train_statics",
+    "modal_analysis": "herringbone.systems.train_statics",
+    "train_batch": "herringbone.systems.train_batch",
     "simulate": "herringbone.results.simulation",
     "SimulationResult": "herringbone.results.simulation",
 }

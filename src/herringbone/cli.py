@@ -29,7 +29,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .config import config_to_toml, load_config, parse_overrides, with_values
+from .config import parse_overrides
 from .errors import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OUTPUT, EXIT_USER, ConfigError, HerringboneError, OutputError
 
 app = typer.Typer(
@@ -83,7 +83,8 @@ out = Console(file=_STDOUT)
 err = Console(stderr=True)
 log = logging.getLogger("herringbone")
 
-ConfigArg = Annotated[str, typer.Argument(help="TOML configuration file, or 'paper' for the built-in configuration.")]
+ConfigArg = Annotated[str, typer.Argument(help="TOML configuration file (flat or train), or a built-in name: paper, "
+                                                "floating-pinion, single-helical, two-stage.")]
 SetOpt = Annotated[
     Optional[list[str]],
     typer.Option("--set", "-s", help="Override a parameter, e.g. --set mesh.damping_ratio=0.1 (repeatable)."),
@@ -138,11 +139,14 @@ def _overrides(items: list[str]) -> dict:
 
 
 def _load(path: str, overrides: list[str] | None):
-    config = load_config(_config_name(path))
+    """The :class:`~herringbone.config.run.RunConfig` of CONFIG (a built-in name or a file of either format)."""
+    from .config.run import load_run
+
+    config = load_run(_config_name(path))
     if overrides:
         values = _overrides(overrides)
         try:
-            config = with_values(config, values)
+            config = config.with_values(values)
         except ConfigError as e:
             if e.source != "parameter path":
                 raise
@@ -151,7 +155,7 @@ def _load(path: str, overrides: list[str] | None):
     return config
 
 
-def _model_parameter(name: str, option: str, *, unknown_ok: bool = False):
+def _model_parameter(name: str, option: str, config=None, *, unknown_ok: bool = False):
     """A parameter to vary (``--param``, ``--x``, ``--y``): a study name or a path of the model, not a setting
     of the integration or of the dimensionless scaling (which change how the model is solved, not the model).
 
@@ -161,7 +165,7 @@ def _model_parameter(name: str, option: str, *, unknown_ok: bool = False):
     from .results.parameters import resolve_parameter
 
     try:
-        par = resolve_parameter(name)
+        par = resolve_parameter(name, config)
     except ConfigError:
         if unknown_ok:
             return None
@@ -268,11 +272,19 @@ def _announce(size) -> None:
     err.print(size.describe(), markup=False, highlight=False, soft_wrap=True)
 
 
-def _check_steps(model, where: str = "") -> None:
-    """Refuse too few RK4 steps per period for the model's fastest mode (as ``config check`` does)."""
+def _check_steps(config, where: str = "") -> None:
+    """Refuse too few RK4 steps per period for the train's fastest mode (as ``config check`` does)."""
     from .systems.stepping import check_steps_per_period
 
-    check_steps_per_period(model, source=f"integration.steps_per_period{where}")
+    check_steps_per_period(config, source=f"integration.steps_per_period{where}")
+
+
+def _train_size(config) -> dict:
+    """The train's size for the run estimates: states, helices, rolling bearings."""
+    spec = config.spec()
+    n_brg = sum(len(b) for f, b in spec.families.items() if f != "helical_mesh")
+    n_hel = len(spec.families["helical_mesh"]) if "helical_mesh" in spec.families else 0
+    return {"n_state": 2 * spec.n_dof, "n_helices": n_hel, "n_bearings": n_brg}
 
 
 class _StderrHandler(logging.StreamHandler):
@@ -311,8 +323,8 @@ def _save(fig, path: Path) -> None:
     from .io.atomic import save_figure
 
     try:
-        save_figure(fig, path.with_suffix(".png"), dpi=120)
-        save_figure(fig, path.with_suffix(".svg"))
+        save_figure(fig, path.with_name(path.name + ".png"), dpi=120)  # a name may hold dots (helix main.1)
+        save_figure(fig, path.with_name(path.name + ".svg"))
     finally:
         plt.close(fig)
 
@@ -321,29 +333,55 @@ def _save(fig, path: Path) -> None:
 @config_app.command("show")
 @_friendly
 def config_show(
-    name: Annotated[str, typer.Argument(help="Built-in configuration name or a TOML file.")] = "paper",
+    name: Annotated[str, typer.Argument(help="Built-in configuration (paper, floating-pinion, single-helical, "
+                                             "two-stage) or a TOML file.")] = "paper",
     plain: Annotated[bool, typer.Option("--plain", help="Without the comments.")] = False,
+    as_train: Annotated[bool, typer.Option("--train", help="The flat configuration as the train it describes.")] = False,
 ):
-    """Print a configuration as TOML, every key with its unit, meaning and source."""
-    _write_stdout(config_to_toml(load_config(_config_name(name, "NAME")), comments=not plain))
+    """Print a configuration as TOML: the flat format with every key's unit, meaning and source; a train preset as
+    its documented file."""
+    from .config.run import load_run
+    from .config.train import PRESET_DIR, PRESETS
+
+    name = _config_name(name, "NAME")
+    if name in PRESETS and name != "paper" and not Path(name).exists() and not plain:
+        _write_stdout((PRESET_DIR / f"{name}.toml").read_text(encoding="utf-8"))
+        return
+    run = load_run(name)
+    if as_train and run.flat is not None:
+        from .config.run import RunConfig
+
+        run = RunConfig(run.train)
+    _write_stdout(run.to_toml(comments=not plain))
 
 
 @config_app.command("check")
 @_friendly
 def config_check(path: ConfigArg, overrides: SetOpt = None):
-    """Validate a configuration: every field, the physical consistency of the model it builds, and the RK4 step."""
-    from .model.assembly import build_model
+    """Validate a configuration: every field, the physical consistency of the train it builds, and the RK4 step."""
     from .systems.stepping import check_steps_per_period
 
     config = _load(path, overrides)
-    model = build_model(config)
-    need = check_steps_per_period(model)
-    s = model.summary()
+    spec = config.spec()
+    need = check_steps_per_period(spec, config.integration.steps_per_period)
+    s = _summary(spec)
     out.print(
-        f"[green]ok[/]: {path} is valid. omega_n = {s['omega_n_rad_s']:.6g} rad/s, omega_e = {s['frequency_ratio']:.4g}, "
-        f"input speed {s['input_speed_rpm']:.6g} rpm, input torque {s['input_torque_Nm']:.6g} N m; "
+        f"[green]ok[/]: {path} is valid: train '{spec.name}' with {spec.n_dof} DOFs, "
+        f"{', '.join(f'{len(b)} {f}' for f, b in spec.families.items())}. omega_n = {s['omega_n']:.6g} rad/s, "
+        f"omega_e = {spec.omega:.4g}, input speed {s['input_rpm']:.6g} rpm, input torque {s['input_torque']:.6g} N m; "
         f"{config.integration.steps_per_period} RK4 steps per period (at least {need} needed)"
     )
+
+
+def _summary(spec) -> dict:
+    """omega_n [rad/s], input shaft speed [rpm] and input torque [N m] of a built train."""
+    sc = spec.scales
+    ref = spec.info["helices"][0] if spec.info.get("helices") else None
+    rpm = float("nan")
+    if ref is not None:
+        shaft = spec.topology.node_by_name[ref.driver].shaft
+        rpm = sc.omega_m / (ref.geometry.z1 * spec.info["shaft_speed"][shaft]) * 60.0 / (2.0 * math.pi)
+    return {"omega_n": sc.omega_n, "input_rpm": rpm, "input_torque": spec.info.get("input_torque", 0.0)}
 
 
 # ------------------------------------------------------------------ stiffness
@@ -355,10 +393,9 @@ def stiffness(
     overrides: SetOpt = None,
 ):
     """Gear geometry, ISO 6336-1 method B stiffness, the rectangular mesh wave and its Fourier series."""
-    from .model.assembly import build_model
     from .model.stiffness_report import stiffness_report
 
-    report = stiffness_report(build_model(_load(config_path, overrides)))
+    report = stiffness_report(_load(config_path, overrides).spec())
     if as_json:
         data = {sec: {k: {"value": v, "unit": u, "description": d} for k, v, u, d in rows} for sec, rows in report.items()}
         _write_stdout(json.dumps(data, indent=2) + "\n")
@@ -381,28 +418,71 @@ def modes(
     overrides: SetOpt = None,
 ):
     """Natural frequencies and modes linearised at the static equilibrium, with each mode's mesh strain-energy share."""
-    from .model.assembly import build_model
-    from .model.nondim import nondimensionalise
-    from .systems.modal import modal_analysis
+    from .systems.train_statics import modal_analysis
 
-    model = build_model(_load(config_path, overrides))
-    result = modal_analysis(nondimensionalise(model))
+    spec = _load(config_path, overrides).spec()
+    result = modal_analysis(spec)
     rows = result.table()
+    omega_n = spec.scales.omega_n
     if as_json:
-        _write_stdout(json.dumps({"omega_n_rad_s": model.omega_n, "equilibrium": result.equilibrium.message,
-                                     "modes": rows}, indent=2) + "\n")
+        _write_stdout(json.dumps({"omega_n_rad_s": omega_n, "equilibrium": result.equilibrium.message,
+                                  "helices": list(result.helix_names), "modes": rows}, indent=2) + "\n")
         return
-    table = Table(title=f"linearised modes (omega_n = {model.omega_n:.6g} rad/s; {result.equilibrium.message})",
-                  title_justify="left")
-    for col in ("mode", "omega/omega_n", "f [Hz]", "mesh energy 1", "mesh energy 2", "dominant DOFs"):
+    table = Table(title=f"linearised modes of '{spec.name}' (omega_n = {omega_n:.6g} rad/s; "
+                        f"{result.equilibrium.message})", title_justify="left")
+    for col in ("mode", "omega/omega_n", "f [Hz]", *(f"energy {h}" for h in result.helix_names), "dominant DOFs"):
         table.add_column(col, justify="left" if col == "dominant DOFs" else "right")
     for r in rows:
         table.add_row(
             str(r["mode"]), f"{r['omega_over_omega_n']:.4f}", f"{r['frequency_hz']:.1f}",
-            f"{r['mesh_energy_line1']:.3f}", f"{r['mesh_energy_line2']:.3f}",
+            *(f"{r['mesh_energy'][h]:.3f}" for h in result.helix_names),
             "rigid rotation" if r["rigid"] else ", ".join(r["dominant_dofs"]),
         )
     out.print(table)
+
+
+# ------------------------------------------------------------------ campbell
+@app.command()
+@_friendly
+def campbell(
+    config_path: ConfigArg = "paper",
+    rpm: Annotated[tuple[float, float], typer.Option(help="First and last input shaft speed [rpm].")] = (100.0, 20000.0),
+    output: OutputOpt = Path("out/campbell"),
+    harmonics: Annotated[int, typer.Option(min=1, max=20, help="Mesh orders per mesh.")] = 3,
+    critical_share: Annotated[float, typer.Option(help="Mesh strain-energy share (0, 1] that makes a mesh "
+                                                        "crossing critical.")] = 0.1,
+    overrides: SetOpt = None,
+):
+    """Interference (Campbell) diagram: natural frequencies against input speed with the mesh, shaft, cage and
+    ball-pass orders; OUTPUT/campbell.nc, OUTPUT/crossings.csv and the figure."""
+    from .io.atomic import write_text
+    from .results.campbell import campbell as run
+
+    a, b = (_finite("--rpm", v) for v in rpm)
+    if not b > a:
+        raise ConfigError([f"--rpm {a:g} {b:g}: the last speed must be larger than the first"], "command line")
+    _finite("--critical-share", critical_share)
+    if not critical_share <= 1.0:
+        raise ConfigError([f"--critical-share {critical_share:g}: must lie in (0, 1]"], "command line")
+    config = _load(config_path, overrides)
+    _output_dir(output)
+    res = run(config, (a, b), mesh_harmonics=harmonics, critical_share=critical_share)
+    res.to_netcdf(output / "campbell.nc")
+    _save(res.plot_campbell(), output / "campbell")
+    rows = res.crossings()
+    lines = ["line,kind,order,mode,frequency_hz,rpm,mesh_energy,critical"]
+    lines += [f"{r['line']},{r['kind']},{r['order']:.6g},{r['mode']},{r['frequency_hz']:.6g},{r['rpm']:.6g},"
+              f"{r['mesh_energy']:.4f},{int(r['critical'])}" for r in rows]
+    write_text(output / "crossings.csv", "\n".join(lines) + "\n")
+    table = Table(title=f"critical crossings of '{res.dataset.attrs['train']}' between {a:g} and {b:g} rpm "
+                        f"(mesh orders on modes with mesh energy share >= {critical_share:g})", title_justify="left")
+    for col in ("speed [rpm]", "line", "order", "mode", "f [Hz]", "mesh energy"):
+        table.add_column(col, justify="left" if col == "line" else "right")
+    for r in (r for r in rows if r["critical"]):
+        table.add_row(f"{r['rpm']:.0f}", r["line"], f"{r['order']:.4g}", str(r["mode"]), f"{r['frequency_hz']:.1f}",
+                      f"{r['mesh_energy']:.3f}")
+    out.print(table)
+    out.print(f"[green]wrote {output}/campbell.nc, crossings.csv ({len(rows)} crossings) and the figure[/]")
 
 
 # ------------------------------------------------------------------ simulate
@@ -423,7 +503,6 @@ def simulate(
     After Ctrl-C, OUTPUT/result.nc holds the records finished (attrs partial = 1); exit code 130.
     """
     from .integrate.budget import record_rate, simulation_size
-    from .model.assembly import build_model
     from .results.simulation import simulate as run
 
     if method is not None and method not in ("rk4", "dop853"):
@@ -438,20 +517,19 @@ def simulate(
         record_every=ic.record_every, method=method or ic.method,
         reduce=(f"record fewer periods (--periods, now {n_rec}) or record less often "
                 f"(--set integration.record_every=K, K a divisor of integration.steps_per_period = "
-                f"{ic.steps_per_period}; now {ic.record_every})"))
+                f"{ic.steps_per_period}; now {ic.record_every})"), **_train_size(config))
     size.check()
     _output_dir(output)
-    model = build_model(config)
     if (method or ic.method) == "rk4":
-        _check_steps(model)
+        _check_steps(config)
     _announce(size)
     t0 = time.perf_counter()
     with _progress_bar("simulate") as bar:
         task = bar.add_task("simulate", total=None)
-        result = run(model, method=method, transient_periods=transient, recorded_periods=periods,
+        result = run(config, method=method, transient_periods=transient, recorded_periods=periods,
                      progress=lambda done, total: bar.update(task, completed=done, total=total))
     if not result.interrupted:
-        record_rate(size.kind, size.point_steps, time.perf_counter() - t0)
+        record_rate(size.kind, size.work, time.perf_counter() - t0)
     path = result.to_netcdf(output / "result.nc")
     ds = result.dataset
     n = ds.sizes["time"]
@@ -467,11 +545,11 @@ def simulate(
         _save(fig, output / name)
     out.print(f"[green]{result.message}[/]")
     out.print(f"wrote {path} and {len(figures)} figures (PNG and SVG) to {output}/")
-    for line in (1, 2) if n else ():
-        x = ds.mesh_deflection.sel(line=line)
-        f = ds.mesh_force.sel(line=line)
+    for helix in ds.helix.values if n else ():
+        x = ds.mesh_deflection.sel(helix=helix)
+        f = ds.mesh_force.sel(helix=helix)
         out.print(
-            f"  line {line}: mesh deflection {float(x.min()) * 1e6:.4g} .. {float(x.max()) * 1e6:.4g} um, "
+            f"  helix {helix}: mesh deflection {float(x.min()) * 1e6:.4g} .. {float(x.max()) * 1e6:.4g} um, "
             f"mesh force mean {float(f.mean()):.4g} N, rms dynamic {float(f.std()):.4g} N"
         )
     if result.interrupted:
@@ -494,15 +572,22 @@ def study_paper(
 ):
     """Run every numerical study of the paper (Figs. 9-21) and write OUTPUT/report.html."""
     from .report import write_report
+    from .config.run import load_run
     from .studies.paper import FIDELITY, run_paper_study, study_plan
 
     if fidelity not in FIDELITY:
         raise ConfigError([f"--fidelity: fidelity = {fidelity!r} must be one of {', '.join(FIDELITY)}"], "command line")
     _config_name(config_path, "--config")
     try:
-        config = load_config(config_path)
+        run = load_run(config_path)
     except ConfigError as e:
         raise ConfigError([f"--config {config_path}: {p}" for p in e.problems], e.source) from None
+    if run.flat is None:
+        raise ConfigError([f"--config {config_path}: the paper's studies vary the paper's single herringbone pair "
+                           "and need a configuration of the flat format (sections gears, mesh, bearings ...; "
+                           "`herringbone config show paper`); for a train use simulate, response, bifurcation, "
+                           "map or resonance"], "command line")
+    config = run.flat
     plan = study_plan(fidelity)
     plan.check()
     _output_dir(output)
@@ -539,7 +624,6 @@ def bifurcation(
     import numpy as np
 
     from .integrate.budget import bifurcation_size, record_rate
-    from .model.assembly import build_model
     from .results.bifurcation import bifurcation as run
     from .results.parameters import configs_for
 
@@ -549,7 +633,7 @@ def bifurcation(
     values = _distinct_values(a, b, points, f"--range {a!r} {b!r} with --points {points}",
                               "widen --range or use fewer --points")
     config = _load(config_path, overrides)
-    par = _model_parameter(param, "--param")
+    par = _model_parameter(param, "--param", config)
     try:
         ends = configs_for(config, par, [a, b])
     except ConfigError as e:
@@ -562,11 +646,11 @@ def bifurcation(
     size = bifurcation_size(points=points, directions=len(directions), steps_per_period=spp,
                             transient_periods=transient, recorded_periods=recorded,
                             lyapunov_periods=200 if lyapunov else 0,
-                            reduce="use fewer --points or --recorded periods")
+                            reduce="use fewer --points or --recorded periods", n_state=_train_size(config)["n_state"])
     size.check()
     _output_dir(output)
     for v, cfg in zip((a, b), ends):
-        _check_steps(build_model(cfg), f" (at --param {param} = {v:g})")
+        _check_steps(cfg, f" (at --param {param} = {v:g})")
     _announce(size)
     t0 = time.perf_counter()
     with _progress_bar(f"bifurcation {param}") as bar:
@@ -576,11 +660,11 @@ def bifurcation(
                   progress=lambda done, total: bar.update(task, completed=done, total=total))
     attrs = res.dataset.attrs
     if not attrs["interrupted"]:
-        record_rate("batch", size.point_steps, time.perf_counter() - t0)
+        record_rate("batch", size.work, time.perf_counter() - t0)
     res.to_netcdf(output / "bifurcation.nc")
-    for line in (1, 2):
-        _save(res.plot_diagram(observable=f"delta{line}"), output / f"bifurcation_line{line}")
-        _save(res.plot_waterfall(observable=f"delta{line}"), output / f"waterfall_line{line}")
+    for helix in res.helices:
+        _save(res.plot_diagram(helix=helix), output / f"bifurcation_{helix}")
+        _save(res.plot_waterfall(helix=helix), output / f"waterfall_{helix}")
     if lyapunov and "lyapunov" in res.dataset:
         _save(res.plot_lyapunov(), output / "lyapunov")
     table = res.regime_table()
@@ -614,7 +698,6 @@ def response(
     at least 4 recorded periods, else nothing is written); exit code 130.
     """
     from .integrate.budget import response_size
-    from .model.assembly import build_model
     from .results.response import response as run
 
     config = _load(config_path, overrides)
@@ -625,10 +708,11 @@ def response(
     n_tr = config.integration.transient_periods if transient is None else transient
     size = response_size(points=1, steps_per_period=spp, transient_periods=n_tr, recorded_periods=recorded,
                          samples_per_period=64, lyapunov_periods=300,
-                         reduce=f"record fewer periods (--recorded, now {recorded})")
+                         reduce=f"record fewer periods (--recorded, now {recorded})",
+                         n_state=_train_size(config)["n_state"], n_helices=_train_size(config)["n_helices"])
     size.check()
     _output_dir(output)
-    _check_steps(build_model(config))
+    _check_steps(config)
     _announce(size)
     with _progress_bar("response") as bar:
         task = bar.add_task("response", total=None)
@@ -638,13 +722,14 @@ def response(
     _save(res.plot_overview(), output / "overview")
     _save(res.plot_wavelet(), output / "wavelet")
     a = res.dataset.attrs
-    out.print(f"omega_e = {a['frequency_ratio']:.4g}: motion {a['regime']} ({a['motion_kind']}), "
-              f"line 1 {a['contact_line1']}, line 2 {a['contact_line2']}")
+    contact = ", ".join(f"{h} {c}" for h, c in res.contact().items())
+    out.print(f"omega_e = {a['frequency_ratio']:.4g}: motion {a['regime']} ({a['motion_kind']}); contact: {contact}")
     if a["lyapunov_per_period"] == a["lyapunov_per_period"]:
         out.print(f"largest Lyapunov exponent {a['lyapunov_per_period']:.4g} +- {a['lyapunov_error']:.2g} per period; "
                   f"0-1 test K = {a['zero_one_K']:.3g}")
-    for f, amp in res.dominant_frequencies(1, 3):
-        out.print(f"  line 1 peak at {f:.4f} cycles per unit tau ({f / a['excitation_frequency']:.3f} x excitation), "
+    first = res.helices[0]
+    for f, amp in res.dominant_frequencies(first, 3):
+        out.print(f"  {first} peak at {f:.4f} cycles per unit tau ({f / a['excitation_frequency']:.3f} x excitation), "
                   f"amplitude {amp:.3g}")
     out.print(f"[green]wrote {output}/response.nc, overview and wavelet figures[/]")
     if res.interrupted:
@@ -680,7 +765,7 @@ def resonance(
         bar.add_task("resonance", total=None)
         sections = resonance_sections(Writer(output), config, None, fast=fast)
     summary = {"title": "herringbone: primary resonance (Eqs. 37-58, Figs. 22-24)", "fidelity": "fast" if fast else "full",
-               "settings": {}, "configurations": {"as printed": config_to_toml(config, comments=False)},
+               "settings": {}, "configurations": {"as printed": config.to_toml(comments=False)},
                "study_frequency": None, "sections": sections}
     write_text(output / "summary.json", json.dumps(summary, indent=1, default=float))
     path = write_report(output)
@@ -725,7 +810,7 @@ def map_(
 
     config = _load(config_path, overrides)
     for option, name in (("--x", x[0]), ("--y", y[0])):
-        _model_parameter(name, option, unknown_ok=True)  # an unknown name: MapSpec reports it, naming the option
+        _model_parameter(name, option, config, unknown_ok=True)  # an unknown name: MapSpec reports it, naming the option
     settings = MapSettings(steps_per_period, transient, recorded, lyapunov_periods, samples_per_period)
     spec = MapSpec(config, x[0], (x[1], x[2]), x[3], y[0], (y[1], y[2]), y[3], settings, chunk)
     for option, (name, a, b, n) in (("--x", x), ("--y", y)):

@@ -110,17 +110,15 @@ def test_gear_spectrum_leading_exponent_agrees_with_the_two_trajectory_method():
     the first exponent of the spectrum (k = 3, rigid rotation projected out, its own random directions:
     seed 1) and the two-trajectory largest exponent (seed 0) estimate the same number; they agree within
     three combined standard errors of this short (100-period) run."""
-    from herringbone.model.assembly import build_model
-    from herringbone.model.nondim import nondimensionalise
-    from herringbone.systems.gear import gear_batch
-    from herringbone.systems.statics import static_equilibrium
-    from tests.conftest import variant
+    from herringbone.config.run import load_run
+    from herringbone.systems.train_batch import train_batch
+    from herringbone.systems.train_statics import static_equilibrium
 
-    dm = nondimensionalise(build_model(variant(**{"bearings.cage": "frozen", "mesh.te_amplitude_um": 0.2,
-                                                  "excitation.frequency_ratio": 1.4})))
-    batch = gear_batch([dm])
+    spec = load_run("paper", {"bearings.cage": "frozen", "mesh.te_amplitude_um": 0.2,
+                              "excitation.frequency_ratio": 1.4}).spec()
+    batch = train_batch([spec])
     assert batch.neutral_directions() is not None
-    y0 = static_equilibrium(dm).state
+    y0 = static_equilibrium(spec).state
     kw = dict(steps_per_period=128, transient_periods=200, periods=100)
     one = largest_lyapunov(batch, y0, **kw)
     spec = lyapunov_spectrum(batch, y0, k=3, seed=1, **kw)

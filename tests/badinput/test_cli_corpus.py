@@ -28,6 +28,8 @@ CASES = [
     # config show / check
     (["config", "show", "no_such_builtin"], "no_such_builtin"),
     (["config", "show", "--plain=1"], "--plain"),
+    (["config", "show", "two-stage", "--train=yes"], "--train"),
+    (["config", "show", "no-such-train", "--train"], "no-such-train"),
     (["config", "show", "--plan"], "--plan"),
     (["config", "check"], "path"),
     (["config", "check", "/no/such/file.toml"], "/no/such/file.toml"),
@@ -43,6 +45,19 @@ CASES = [
     (["modes", "paper", "--json", "--set", "gears.mass_pinion_kg=inf"], "gears.mass_pinion_kg"),
     (["modes", "paper", "--jsn"], "--jsn"),
     (["modes", "paper", "--set", "bearings.A.clearance_um=abc"], "bearings.A.clearance_um"),
+    # campbell
+    (["campbell", "paper", "--rpm", "0", "100"], "--rpm"),
+    (["campbell", "paper", "--rpm", "500", "100"], "--rpm"),
+    (["campbell", "paper", "--rpm", "100", "inf"], "--rpm"),
+    (["campbell", "paper", "--rpm", "100"], "--rpm"),
+    (["campbell", "paper", "--harmonics", "0"], "--harmonics"),
+    (["campbell", "paper", "--harmonics", "21"], "--harmonics"),
+    (["campbell", "paper", "--critical-share", "0"], "--critical-share"),
+    (["campbell", "paper", "--critical-share", "1.5"], "--critical-share"),
+    (["campbell", "paper", "--critical-share", "nan"], "--critical-share"),
+    (["campbell", "paper", "-o", "{file}"], "--output"),
+    (["campbell", "two-stage", "--set", "meshes.stage9.damping_ratio=0.1"], "meshes.stage9.damping_ratio"),
+    (["campbell", "no_such.toml"], "no_such.toml"),
     # simulate
     ([*S, "--periods", "0"], "--periods"),
     ([*S, "--periods", "-5"], "--periods"),

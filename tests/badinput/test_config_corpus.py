@@ -2,8 +2,8 @@
 
 Every case must end with exit code 2 from ``herringbone config check`` (typer's CliRunner), no
 traceback, and a message that contains the FULL field path (or, for a file that cannot be read as
-TOML, the file's path and what it is); the library (``load_config``, ``with_values``,
-``build_model``) must raise a ConfigError with the same path.
+TOML, the file's path and what it is); the library (``load_config``, ``with_values``, and
+``RunConfig.spec()``, which builds the train) must raise a ConfigError with the same path.
 
 Three kinds of cases:
 
@@ -31,7 +31,7 @@ from herringbone.cli import app
 from herringbone.config import HerringboneConfig, get_value, load_config, parameter_paths, with_values
 from herringbone.config.schema import _expected_kind
 from herringbone.errors import ConfigError
-from herringbone.model.assembly import build_model
+from herringbone.config.run import as_run_config, load_run
 
 runner = CliRunner()
 PAPER = load_config("paper")
@@ -59,7 +59,7 @@ def _check_library(fn, expected: list[str]) -> str:
 
 
 def _load_and_build(path):
-    return build_model(load_config(path))
+    return load_run(path).spec()
 
 
 # --------------------------------------------------------------------------- hand-made files
@@ -133,7 +133,7 @@ HAND_MADE = {
                      ["integration.record_every = 3 must divide integration.steps_per_period = 256"]),
     "pitch_outside": ("[bearings.A]\npitch_diameter_mm = 100.0\n", ["bearings.A.pitch_diameter_mm = 100.0"]),
     "pitch_outside_b": ("[bearings.B]\nbore_mm = 80.0\n", ["bearings.B.pitch_diameter_mm = 75.0", "bearings.B.bore_mm = 80.0"]),
-    # derived (build_model)
+    # derived (building the train)
     "ball_does_not_fit": ("[bearings.A]\nball_diameter_mm = 13.0\n", ["bearings.A.ball_diameter_mm"]),
     "roller_needs_constant": ('[bearings.B]\nrolling_element = "roller"\n', ["bearings.B.contact_constant_N_per_m1p5"]),
     "speed_too_low": ("[excitation]\ninput_speed_rpm = 0.01\n",
@@ -147,7 +147,7 @@ HAND_MADE = {
     "many_unknown_keys": ("[gears]\n" + "".join(f"k{i} = {i}\n" for i in range(300)) + "\n",
                           ["gears.k0: unknown key", "... and 280 more problems"]),
 }
-#: Cases whose error comes from building the model (the library half calls build_model).
+#: Cases whose error comes from building the model (the library half builds the train).
 BUILD_CASES = {"ball_does_not_fit", "roller_needs_constant", "speed_too_low", "speed_too_high_heavy"}
 
 
@@ -208,7 +208,7 @@ def test_bad_set_value_is_refused_with_its_field_path(name):
 def test_speed_set_outside_the_derived_frequency_range():
     expected = ["excitation.input_speed_rpm = 0.001", "outside the range of excitation.frequency_ratio"]
     _check_cli(["config", "check", "paper", "--set", "excitation.input_speed_rpm=0.001"], expected)
-    _check_library(lambda: build_model(with_values(PAPER, {"excitation.input_speed_rpm": 0.001})), expected)
+    _check_library(lambda: as_run_config(with_values(PAPER, {"excitation.input_speed_rpm": 0.001})).spec(), expected)
 
 
 # --------------------------------------------------------------------------- every field, from the schema

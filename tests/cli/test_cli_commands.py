@@ -34,7 +34,7 @@ def _config(frequency: float):
 
 
 def _simulate(frequency, transient, recorded, record_every, monkeypatch=None):
-    """The library's single-point simulation: another chunking, and the NumPy reference for the mesh deflections."""
+    """The library's single-point simulation: another chunking, and the mesh deflections of the SI dataset."""
     from herringbone.results.simulation import simulate
 
     if monkeypatch is not None:
@@ -50,14 +50,14 @@ def test_response_command_against_a_simulation_and_the_harmonics_of_a_period_1_m
     ds = xr.open_dataset(tmp_path / "response.nc").load()
     assert ds.attrs["regime"] == "P1"
     # 1) second computation: the same point by hb.simulate with 64 records per period (record_every = 4), run in
-    #    chunks of 7 periods, its mesh deflections computed by the NumPy reference (kernels.reference), not by
-    #    the compiled observables the response command uses
+    #    chunks of 7 periods, its mesh deflections computed by the element family's NumPy observation
+    #    (DynamicsSpec.observe_dynamic), not by the streaming observables the response command uses
     ref = _simulate(0.5, 300, 32, 4, monkeypatch)
-    for line in (1, 2):
-        x = ref.mesh_deflection_nd.sel(line=line).values
-        v = ref.mesh_velocity_nd.sel(line=line).values
-        np.testing.assert_allclose(ds.delta.sel(line=line).values, x, rtol=0, atol=1e-10 * np.ptp(x))
-        np.testing.assert_allclose(ds.velocity.sel(line=line).values, v, rtol=0, atol=1e-10 * np.ptp(v))
+    for line in ("main.1", "main.2"):
+        x = ref.mesh_deflection_nd.sel(helix=line).values
+        v = ref.mesh_velocity_nd.sel(helix=line).values
+        np.testing.assert_allclose(ds.delta.sel(helix=line).values, x, rtol=0, atol=1e-10 * np.ptp(x))
+        np.testing.assert_allclose(ds.velocity.sel(helix=line).values, v, rtol=0, atol=1e-10 * np.ptp(v))
     np.testing.assert_allclose(ds.tau.values, ref.tau.values, rtol=1e-14)
     # 2) analytic: a motion of period T = 2 pi/omega_e has spectral lines only at k/T cycles per unit tau; over
     #    exactly 32 periods they fall on bins, so every peak the command prints is an integer order of the
@@ -69,7 +69,7 @@ def test_response_command_against_a_simulation_and_the_harmonics_of_a_period_1_m
         k = round(float(f) / f_e)
         assert k >= 1 and abs(float(f) - k * f_e) < 5e-5 and abs(float(order) - k) < 5e-4
     fr = ds.frequency.values
-    amp = ds.spectrum.sel(line=1).values
+    amp = ds.spectrum.sel(helix="main.1").values
     top = fr[np.argsort(amp)[-3:]]
     np.testing.assert_allclose(top / f_e, np.round(top / f_e), atol=1e-9)
 
@@ -86,22 +86,21 @@ def test_bifurcation_command_against_single_point_simulations(tmp_path):
     assert ds.attrs["partial"] == 0 and regimes == "0.45 <= omega_e <= 0.55: P1" and regimes in r.output
     # three lanes for three values: each value starts cold from its static equilibrium, as hb.simulate does.
     # Second computation: each value alone, records once per period (record_every = 256 steps = the
-    # Poincaré instants psi = 2 pi k) and 32 per period, mesh deflections by the NumPy reference
+    # Poincaré instants psi = 2 pi k) and 32 per period, mesh deflections of the SI dataset
     for i, w in enumerate(values):
         strobe = _simulate(w, 300, 16, 256).mesh_deflection_nd
         fine = _simulate(w, 300, 16, 8).mesh_deflection_nd
-        for line in (1, 2):
-            s = strobe.sel(line=line).values
-            span = np.ptp(fine.sel(line=line).values)
-            got = ds[f"poincare_delta{line}"].sel(direction="up").values[i]
+        for line in ("main.1", "main.2"):
+            s = strobe.sel(helix=line).values
+            span = np.ptp(fine.sel(helix=line).values)
+            got = ds.poincare_delta.sel(direction="up", helix=line).values[i]
             np.testing.assert_allclose(got, s, rtol=0, atol=1e-10 * span)
-            assert abs(float(ds[f"delta{line}_max"].sel(direction="up")[i]) - fine.sel(line=line).values.max()) \
-                < 1e-10 * span
-            assert abs(float(ds[f"delta{line}_min"].sel(direction="up")[i]) - fine.sel(line=line).values.min()) \
-                < 1e-10 * span
+            up = dict(direction="up", helix=line)
+            assert abs(float(ds.delta_max.sel(**up)[i]) - fine.sel(helix=line).values.max()) < 1e-10 * span
+            assert abs(float(ds.delta_min.sel(**up)[i]) - fine.sel(helix=line).values.min()) < 1e-10 * span
         # the independent run is period-1: its 16 stroboscopic samples agree to 1e-6 of the attractor's size
-        s1 = strobe.sel(line=1).values
-        assert np.ptp(s1) < 1e-6 * np.ptp(fine.sel(line=1).values)
+        s1 = strobe.sel(helix="main.1").values
+        assert np.ptp(s1) < 1e-6 * np.ptp(fine.sel(helix="main.1").values)
         assert str(ds.regime.sel(direction="up").values[i]) == "P1"
 
 

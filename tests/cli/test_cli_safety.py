@@ -240,7 +240,7 @@ def test_a_bifurcation_where_every_point_diverges(tmp_path, monkeypatch):
 
 
 def test_ctrl_c_in_any_command_exits_130_without_a_traceback(monkeypatch):
-    import herringbone.systems.modal as modal
+    import herringbone.systems.train_statics as modal
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt

@@ -111,7 +111,7 @@ def _expected_paths(flat) -> list[str]:
 
 
 def _check_one(flat, outcome: dict) -> None:
-    from herringbone.model.assembly import build_model
+    from herringbone.config.run import as_run_config
     from herringbone.results.simulation import simulate
     from herringbone.systems.stepping import check_steps_per_period
 
@@ -127,7 +127,8 @@ def _check_one(flat, outcome: dict) -> None:
     assert isinstance(cfg, HerringboneConfig)
     outcome["parsed"] += 1
     try:
-        model = build_model(cfg)
+        model = as_run_config(cfg)
+        model.spec()  # builds the train
     except ConfigError as e:
         outcome["model"] += 1
         for problem in e.problems:

@@ -18,6 +18,7 @@ import pytest
 import xarray as xr
 import zarr
 
+from herringbone.config.run import load_run
 from herringbone.distributed.evaluate import REGIME_CODES, MapSettings
 from herringbone.distributed.map import MapSpec, open_map, run_map
 from herringbone.distributed.store import FORMAT, MapStore, MapStoreError, block_shape
@@ -44,13 +45,13 @@ def test_block_shape_by_hand():
 
 def test_xarray_open_zarr_gives_a_labelled_dataset(serial_path, serial):
     ds = xr.open_zarr(serial_path)
-    assert ds.regime.dims == ("y", "x") and ds.rms_mesh_force.dims == ("y", "x", "line")
+    assert ds.regime.dims == ("y", "x") and ds.rms_mesh_force.dims == ("y", "x", "helix")
     assert ds.rms_bearing_force.dims == ("y", "x", "bearing")
     np.testing.assert_allclose(ds.x.values, np.linspace(0.6, 2.2, 6), rtol=0, atol=0)
     np.testing.assert_allclose(ds.y.values, np.linspace(0.05, 0.15, 4), rtol=0, atol=0)
     assert ds.x.attrs["parameter"] == "frequency" and ds.y.attrs["config_paths"] == "mesh.damping_ratio"
     assert ds.rms_mesh_force.attrs["units"] == "N" and ds.lyapunov.attrs["units"] == "1/period"
-    assert list(ds.bearing.values) == ["A1", "A2", "B1", "B2"] and list(ds.line.values) == [1, 2]
+    assert list(ds.bearing.values) == ["A1", "A2", "B1", "B2"] and list(ds.helix.values) == ["main.1", "main.2"]
     assert ds.attrs["format"] == FORMAT
     assert_same(ds.load(), serial)  # the same numbers as the verified reader
     assert serial.attrs["chunks_done"] == serial.attrs["chunks_total"] == 8
@@ -68,6 +69,55 @@ def test_map_finds_period_one_where_the_paper_and_floquet_analysis_do(tmp_path):
     assert np.all(ds.period.values == 1)
     assert np.all(ds.contact.values == 0)  # no separation
     assert np.all(ds.diverged.values == 0)
+
+
+def test_two_stage_map_balances_the_torque_of_each_stage_and_does_not_depend_on_chunking(tmp_path):
+    """A 2 x 2 map of the two-stage reducer (frequency x input torque), outputs named by element.
+
+    Independent check (torque balance, derived here): the normal force of a helical stage carries the
+    torque T of its pinion on the lever r_b cos(beta_b) = r cos(alpha_t) cos(beta_b) = r cos(alpha_n) cos(beta)
+    with r = m_n z / (2 cos beta), so that the sum over the stage's helices of
+    F = T / (r_b cos beta_b) = 2 T / (m_n z_pinion cos alpha_n), with
+    T_1 = T_in and T_2 = T_in z_wheel1 / z_pinion1 (preset: m_n 3 and 4 mm, z 23/71 and 21/67,
+    alpha_n = 20 deg). Averaged over the recorded periods, the shafts' angular accelerations average
+    to their change of speed over the record divided by its length and the load fluctuation (at the
+    mesh frequency) to zero, so the mean mesh forces satisfy the balance to that residual: below
+    0.3 % for 32 recorded periods of this quasi-periodic state (1 % asserted).
+    """
+    run = load_run("two-stage")
+    settings = MapSettings(32, 20, 32, 10, 8)
+    sp = MapSpec(run, "frequency", (0.8, 1.2), 2, "torque", (100.0, 200.0), 2, settings, chunk=4)
+    run_map(sp, tmp_path / "a.zarr", scheduler="serial")
+    run_map(MapSpec(run, "frequency", (0.8, 1.2), 2, "torque", (100.0, 200.0), 2, settings, chunk=1),
+            tmp_path / "b.zarr", scheduler="serial")
+    ds = open_map(tmp_path / "a.zarr")
+    assert_same(ds, open_map(tmp_path / "b.zarr"))  # one block of four points or four blocks of one
+    assert list(ds.helix.values) == ["stage1.1", "stage1.2", "stage2.1", "stage2.2"]
+    assert list(ds.bearing.values) == ["input-A", "input-B", "intermediate-A", "intermediate-B", "output-A",
+                                       "output-B"]
+    assert ds.y.attrs["config_paths"] == "load.input_torque_Nm" and ds.rms_bearing_force.dims == ("y", "x", "bearing")
+    assert np.all(ds.diverged.values == 0)
+    cos_a = math.cos(math.radians(20.0))
+    torque = ds.y.values[:, None]  # (y, 1)
+    f1 = 2 * torque / (0.003 * 23 * cos_a)
+    f2 = 2 * torque * (71 / 23) / (0.004 * 21 * cos_a)
+    mean = ds.mean_mesh_force
+    np.testing.assert_allclose(mean.sel(helix=["stage1.1", "stage1.2"]).sum("helix").values, np.broadcast_to(f1, (2, 2)),
+                               rtol=1e-2)
+    np.testing.assert_allclose(mean.sel(helix=["stage2.1", "stage2.2"]).sum("helix").values, np.broadcast_to(f2, (2, 2)),
+                               rtol=1e-2)
+
+
+def test_a_diverging_map_point_is_flagged_not_mistaken_for_an_interrupt():
+    """The diverging point of tests/results/test_train_analysis.py (RK4 far beyond its stability limit, so it
+    diverges in the transient, before any record): diverged = 1, unresolved, NaN forces, contact unknown."""
+    from herringbone.distributed.evaluate import CONTACT_CODES, evaluate_points
+
+    run = load_run("two-stage", {"meshes.*.stiffness_scale": 100.0, "excitation.frequency_ratio": 0.05})
+    out = evaluate_points([run], MapSettings(16, 2, 4, 10, 16))
+    assert out["diverged"].tolist() == [1] and out["regime"].tolist() == [REGIME_CODES["unresolved"]]
+    assert np.all(out["contact"] == CONTACT_CODES["?"]) and np.all(np.isnan(out["rms_bearing_force"]))
+    assert out["rms_mesh_force"].shape == (1, 4) and out["rms_bearing_force"].shape == (1, 6)
 
 
 # ------------------------------------------------------------------ damage

@@ -23,8 +23,10 @@ import herringbone.integrate.fixed_step as fixed_step
 from herringbone.cli import app
 from herringbone.config import load_config
 from herringbone.integrate.fixed_step import run_chunked
+from herringbone.config.run import load_run
 from herringbone.io.atomic import TEMP_PREFIX
-from herringbone.systems.gear import GearBatch
+from herringbone.systems.train_batch import TrainBatch, train_batch
+from herringbone.systems.train_statics import static_equilibrium
 
 runner = CliRunner()
 
@@ -37,7 +39,7 @@ def _state_dir(tmp_path, monkeypatch):
 def _interrupt_at_call(monkeypatch, k: int) -> list:
     """Make the k-th (0-based) kernel call raise KeyboardInterrupt before it runs, as Ctrl-C there would."""
     calls = []
-    original = GearBatch.advance
+    original = TrainBatch.advance
 
     def advance(self, *args, **kwargs):
         calls.append(args[1])  # step0
@@ -45,7 +47,7 @@ def _interrupt_at_call(monkeypatch, k: int) -> list:
             raise KeyboardInterrupt
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(GearBatch, "advance", advance)
+    monkeypatch.setattr(TrainBatch, "advance", advance)
     return calls
 
 
@@ -58,10 +60,41 @@ def _simulate_cli(out, *extra):
     return runner.invoke(app, ["simulate", "paper", "-o", str(out), "--transient", "20", "--periods", "30", *extra])
 
 
-def _reference(transient=20, recorded=30):
+def _reference(transient=20, recorded=30, **kwargs):
     from herringbone.results.simulation import simulate
 
-    return simulate(load_config("paper"), transient_periods=transient, recorded_periods=recorded).dataset
+    return simulate(load_run("paper"), transient_periods=transient, recorded_periods=recorded, **kwargs).dataset
+
+
+def test_simulate_library_interrupted_in_record_phase_keeps_finished_records(monkeypatch):
+    """The library call (no CLI): the records of the periods finished equal an uninterrupted run's."""
+    from herringbone.results.simulation import simulate
+
+    monkeypatch.setattr(fixed_step, "_CHUNK_POINT_STEPS", 5 * 256)
+    calls = _interrupt_at_call(monkeypatch, 6)
+    r = simulate(load_run("paper"), transient_periods=20, recorded_periods=30)
+    assert len(calls) == 7 and r.interrupted and r.partial and "interrupted after 30 of 50" in r.message
+    ds = r.dataset
+    assert ds.attrs["periods_done"] == 30 and ds.sizes["time"] == 640
+    monkeypatch.undo()
+    ref = _reference()
+    np.testing.assert_array_equal(ds.q.values, ref.q.values[:640])
+    np.testing.assert_array_equal(ds.mesh_force.values, ref.mesh_force.values[:640])
+    np.testing.assert_array_equal(ds.time.values, ref.time.values[:640])
+
+
+def test_simulate_library_interrupted_in_transient_keeps_the_state_reached(monkeypatch):
+    from herringbone.results.simulation import simulate
+
+    monkeypatch.setattr(fixed_step, "_CHUNK_POINT_STEPS", 5 * 256)
+    _interrupt_at_call(monkeypatch, 2)  # after 10 transient periods
+    r = simulate(load_run("two-stage"), transient_periods=20, recorded_periods=30)
+    ds = r.dataset
+    assert r.partial and ds.attrs["periods_done"] == 10 and ds.sizes["time"] == 0
+    assert ds.sizes["helix"] == 4 and ds.sizes["bearing"] == 6  # the labels are there even without records
+    monkeypatch.undo()
+    ref = simulate(load_run("two-stage"), transient_periods=9, recorded_periods=1).dataset
+    np.testing.assert_array_equal(ds.state_final.values, ref.state_final.values)
 
 
 def test_simulate_interrupted_in_record_phase_keeps_finished_records(tmp_path, monkeypatch):
@@ -101,13 +134,11 @@ def test_simulate_interrupted_in_transient_keeps_the_state_reached(tmp_path, mon
     _no_temporaries(tmp_path)
 
 
-def test_a_real_sigint_stops_on_a_chunk_boundary(paper_nd):
+def test_a_real_sigint_stops_on_a_chunk_boundary():
     """SIGINT delivered during the run (from the progress callback) stops after that chunk, nothing lost."""
-    from herringbone.systems.gear import gear_batch
-    from herringbone.systems.statics import static_equilibrium
-
-    batch = gear_batch([paper_nd])
-    y = np.ascontiguousarray(static_equilibrium(paper_nd).state.reshape(48, 1))
+    spec = load_run("paper").spec()
+    batch = train_batch([spec])
+    y = np.ascontiguousarray(static_equilibrium(spec).state.reshape(-1, 1))
     seen = []
 
     def progress(done, total):
@@ -134,17 +165,17 @@ def test_bifurcation_interrupted_in_the_down_sweep_keeps_the_up_sweep(tmp_path, 
     assert ds.computed.sel(direction="up").values.tolist() == [1, 1, 1, 1]
     # the down sweep runs segments [1, 0] and [3, 2]: its first stage finished values 1 and 3
     assert ds.computed.sel(direction="down").values.tolist() == [0, 1, 0, 1]
-    down = ds.poincare_delta1.sel(direction="down").values
+    down = ds.poincare_delta.sel(direction="down", helix="main.1").values
     assert np.all(np.isnan(down[[0, 2]]))
     monkeypatch.undo()
     from herringbone.results.bifurcation import bifurcation
 
     ref = bifurcation(load_config("paper"), "frequency", np.linspace(0.8, 1.0, 4), transient_periods=20,
                       recorded_periods=10, lanes=2).dataset
-    np.testing.assert_array_equal(ds.poincare_delta1.sel(direction="up").values,
-                                  ref.poincare_delta1.sel(direction="up").values)
-    np.testing.assert_array_equal(down[[1, 3]], ref.poincare_delta1.sel(direction="down").values[[1, 3]])
-    for name in ("bifurcation_line1.png", "waterfall_line2.svg", "regimes.txt"):
+    np.testing.assert_array_equal(ds.poincare_delta.sel(direction="up", helix="main.1").values,
+                                  ref.poincare_delta.sel(direction="up", helix="main.1").values)
+    np.testing.assert_array_equal(down[[1, 3]], ref.poincare_delta.sel(direction="down", helix="main.1").values[[1, 3]])
+    for name in ("bifurcation_main.1.png", "waterfall_main.2.svg", "regimes.txt"):
         assert (tmp_path / name).stat().st_size > 0
     _no_temporaries(tmp_path)
 
@@ -224,53 +255,69 @@ def test_response_interrupted_in_the_transient_writes_nothing(tmp_path, monkeypa
     _no_temporaries(tmp_path)
 
 
-def test_simulate_dop853_interrupted_keeps_the_periods_finished(tmp_path, monkeypatch):
-    from herringbone.kernels import reference
+def _interrupt_dop853_after(monkeypatch, periods: float) -> None:
+    """Ctrl-C as the solver first evaluates the right-hand side at a phase past ``periods`` excitation periods."""
+    original = TrainBatch.rhs
 
-    original = reference.rhs
-
-    def rhs(m, tau, y):  # Ctrl-C as the solver first evaluates a time past 4.5 excitation periods
-        if tau * m.omega > 2 * np.pi * 4.5:
+    def rhs(self, psi, y):
+        if psi > 2 * np.pi * periods:
             raise KeyboardInterrupt
-        return original(m, tau, y)
+        return original(self, psi, y)
 
-    monkeypatch.setattr(reference, "rhs", rhs)
-    args = ["simulate", "paper", "-o", str(tmp_path), "--method", "dop853", "--transient", "2", "--periods", "4"]
-    r = runner.invoke(app, args)
-    assert r.exit_code == 130, r.output
-    assert "Traceback" not in r.output and "interrupted after 4 of 6" in " ".join(r.output.split())
-    ds = xr.open_dataset(tmp_path / "result.nc").load()
+    monkeypatch.setattr(TrainBatch, "rhs", rhs)
+
+
+def _check_dop853_partial(ds):
+    """The 2 recorded periods finished (of 4, after 2 transient) equal the uninterrupted run's."""
     assert ds.attrs["partial"] == 1 and ds.attrs["interrupted"] == 1 and ds.attrs["periods_done"] == 4
     assert ds.attrs["method"] == "dop853"
     # 2 recorded periods finished x 256 steps / record_every 4 = 128 records
     assert ds.sizes["time"] == 128
-    monkeypatch.undo()
     # reference: the uninterrupted 2 + 4 periods through the library; the solver takes the same steps up to the
     # interruption, so its first 128 records are the same numbers
-    from herringbone.results.simulation import simulate
-
-    ref = simulate(load_config("paper"), method="dop853", transient_periods=2, recorded_periods=4).dataset
+    ref = _reference(2, 4, method="dop853")
     assert ref.attrs["partial"] == 0 and ref.sizes["time"] == 256
     np.testing.assert_array_equal(ds.time.values, ref.time.values[:128])
     np.testing.assert_array_equal(ds.q.values, ref.q.values[:128])
     # the state kept is the state after period 4, interpolated by the dense output: equal to the reference's
     # record at that time within the solver's tolerance (rtol = atol = 1e-9, from the configuration)
+    spec = load_run("paper").spec()
+    n = spec.n_dof
     y4 = np.concatenate([ref.q.values[127], ref.qdot.values[127]])
-    from herringbone.model.assembly import build_model
-    from herringbone.model.nondim import nondimensionalise
-
-    si = nondimensionalise(build_model(load_config("paper"))).to_si_state(ds.state_final.values[:, None])[:, 0]
+    si = np.concatenate([spec.to_si(ds.state_final.values[:n]),
+                         spec.to_si(ds.state_final.values[n:]) * spec.scales.omega_n])
     np.testing.assert_allclose(si, y4, rtol=0, atol=1e-7 * np.abs(y4).max())
+
+
+def test_simulate_dop853_library_interrupted_keeps_the_periods_finished(monkeypatch):
+    from herringbone.results.simulation import simulate
+
+    _interrupt_dop853_after(monkeypatch, 4.5)
+    r = simulate(load_run("paper"), method="dop853", transient_periods=2, recorded_periods=4)
+    assert "interrupted after 4 of 6" in r.message
+    monkeypatch.undo()
+    _check_dop853_partial(r.dataset)
+
+
+def test_simulate_dop853_interrupted_keeps_the_periods_finished(tmp_path, monkeypatch):
+    _interrupt_dop853_after(monkeypatch, 4.5)
+    args = ["simulate", "paper", "-o", str(tmp_path), "--method", "dop853", "--transient", "2", "--periods", "4"]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 130, r.output
+    assert "Traceback" not in r.output and "interrupted after 4 of 6" in " ".join(r.output.split())
+    ds = xr.open_dataset(tmp_path / "result.nc").load()
+    monkeypatch.undo()
+    _check_dop853_partial(ds)
     _no_temporaries(tmp_path)
 
 
 def test_response_interrupted_in_the_lyapunov_phase_keeps_every_recorded_period(tmp_path, monkeypatch):
-    import herringbone.results.response as response_module
+    import herringbone.analysis.pipeline as pipeline_module
 
     def interrupted(*a, **k):  # Ctrl-C while the Lyapunov exponent is computed
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(response_module, "largest_lyapunov", interrupted)
+    monkeypatch.setattr(pipeline_module, "largest_lyapunov", interrupted)
     r = runner.invoke(app, ["response", "paper", "-o", str(tmp_path), "--transient", "0", "--recorded", "8"])
     assert r.exit_code == 130, r.output
     assert "Traceback" not in r.output and "before the Lyapunov exponent" in " ".join(r.output.split())
@@ -289,12 +336,12 @@ def test_response_interrupted_in_the_lyapunov_phase_keeps_every_recorded_period(
 
 
 def test_bifurcation_interrupted_in_the_lyapunov_phase_keeps_the_sweep_without_exponents(tmp_path, monkeypatch):
-    import herringbone.analysis.bifurcation as sweep_module
+    import herringbone.analysis.pipeline as pipeline_module
 
     def interrupted(*a, **k):  # Ctrl-C while the Lyapunov exponents of the up sweep are computed
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(sweep_module, "largest_lyapunov", interrupted)
+    monkeypatch.setattr(pipeline_module, "largest_lyapunov", interrupted)
     args = ["bifurcation", "paper", "--range", "0.95", "1.0", "--points", "2", "--lanes", "1", "--transient", "20",
             "--recorded", "10", "-o", str(tmp_path)]
     r = runner.invoke(app, args)
@@ -311,6 +358,6 @@ def test_bifurcation_interrupted_in_the_lyapunov_phase_keeps_the_sweep_without_e
     ref = bifurcation(load_config("paper"), "frequency", np.linspace(0.95, 1.0, 2), transient_periods=20,
                       recorded_periods=10, lanes=1, lyapunov=False, directions=("up",)).dataset
     assert all(label != "P1" for label in ref.regime.sel(direction="up").values.tolist())
-    np.testing.assert_array_equal(ds.poincare_delta1.sel(direction="up").values,
-                                  ref.poincare_delta1.sel(direction="up").values)
+    np.testing.assert_array_equal(ds.poincare_delta.sel(direction="up", helix="main.1").values,
+                                  ref.poincare_delta.sel(direction="up", helix="main.1").values)
     _no_temporaries(tmp_path)

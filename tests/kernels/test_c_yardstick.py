@@ -1,8 +1,10 @@
-"""The C yardstick of issue 13 (benchmarks/yardstick) agrees with the compiled numba kernel to round-off.
+"""The C yardstick of issue 13 (benchmarks/yardstick) agrees with the compiled train kernel to round-off.
 
 The yardstick is a second, independent implementation of the same right-hand side and RK4 loop
-(C99 with AVX-512 intrinsics, compiled here with the system's C compiler), fed the same packed
-arrays. What "round-off" means here, and the tolerances derived from it:
+(C99 with AVX-512 intrinsics, compiled here with the system's C compiler) in its own layout (the
+24-DOF order of the paper model, yardstick/layout.py), fed by yardstick/pack.py from the same
+train specs as the kernel (``TrainBatch``), whose states are permuted into that order and back.
+What "round-off" means here, and the tolerances derived from it:
 
 - The numba kernel rounds every operation separately (fast-math without 'contract'); the C build
   fuses multiply-adds (-ffp-contract=fast) and sums the ball forces and the RK4 stages in another
@@ -22,7 +24,9 @@ arrays. What "round-off" means here, and the tolerances derived from it:
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import importlib
 import importlib.util
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -31,30 +35,40 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from herringbone.systems.gear import gear_batch
-from tests.conftest import variant
+from herringbone.config.run import load_run
+from herringbone.systems.train_batch import train_batch
 
-_BUILD = Path(__file__).resolve().parents[2] / "benchmarks" / "yardstick" / "build.py"
-
-
-def _load_build_module():
-    spec = importlib.util.spec_from_file_location("herringbone_yardstick_build", _BUILD)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
+_PACKAGE = Path(__file__).resolve().parents[2] / "benchmarks" / "yardstick"
 
 
-build_mod = _load_build_module()
+def _load_yardstick():
+    """The benchmarks/yardstick package (not installed: benchmarks/ is not on the path), as
+    ``herringbone_yardstick``; returns its build and pack modules."""
+    name = "herringbone_yardstick"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, _PACKAGE / "__init__.py",
+                                                      submodule_search_locations=[str(_PACKAGE)])
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return importlib.import_module(f"{name}.build"), importlib.import_module(f"{name}.pack")
+
+
+build_mod, pack_mod = _load_yardstick()
 
 RHS_RTOL = 2e-12  # of the largest derivative (module docstring)
 TRAJ_RTOL = 1e-10  # of the largest state component after 300 steps at 64 per period (module docstring)
 
 
+def spec_of(overrides: dict | None = None):
+    """The paper train's spec with flat-format overrides, e.g. {"mesh.damping_ratio": 0.1}."""
+    return load_run("paper", overrides or {}).spec()
+
+
 @pytest.fixture(scope="module", params=["runtime topology, plain C loops", "compiled-in topology, intrinsics"])
 def make_yard(request):
-    """A function giving the yardstick for a batch, in two builds that cover both code paths: the
-    topology read at run time with the plain C loops (what a CPU without AVX-512 runs), and the
+    """A function giving the yardstick for packed arrays, in two builds that cover both code paths:
+    the topology read at run time with the plain C loops (what a CPU without AVX-512 runs), and the
     benchmarked build (topology compiled in; AVX-512 intrinsics, forces in registers, where the CPU
     has them)."""
     if build_mod.find_compiler() is None:
@@ -62,8 +76,8 @@ def make_yard(request):
     _compile_all()
     if request.param.startswith("runtime"):
         generic = build_mod.build(intrinsics=False)
-        return lambda batch: generic
-    return lambda batch: build_mod.build(specialize_for=batch.kernel_args())
+        return lambda arrays: generic
+    return lambda arrays: build_mod.build(specialize_for=arrays)
 
 
 #: Configurations of the random points: the paper's, a frozen cage, and roller bearings (exponent
@@ -81,9 +95,9 @@ KINDS = {
 
 @functools.cache
 def _compile_all() -> None:
-    """Compile every build the tests use at once, on two cores (a cold start compiles four)."""
+    """Compile every build the tests use at once, on two cores (a cold start compiles three)."""
     kinds = ("rotating cage", "rollers, contact-only damping")
-    topologies = [gear_batch([variant(**KINDS[k])]).kernel_args() for k in kinds]
+    topologies = [pack_mod.pack([spec_of(KINDS[k])]) for k in kinds]
     jobs = [lambda: build_mod.build(intrinsics=False)]
     jobs += [lambda t=t: build_mod.build(specialize_for=t) for t in topologies]
     with ThreadPoolExecutor(max_workers=2) as pool:
@@ -91,10 +105,11 @@ def _compile_all() -> None:
             f.result()
 
 
-def random_points(rng, n, kind):
-    """n random parameter points (per-point parameters only) of configuration ``KINDS[kind]``."""
-    return [
-        variant(**{
+def random_batch(rng, n, kind):
+    """A TrainBatch of n random parameter points (per-point parameters only) of ``KINDS[kind]``, and
+    its yardstick arrays."""
+    specs = [
+        spec_of({
             **KINDS[kind],
             "excitation.frequency_ratio": float(rng.uniform(0.5, 2.0)),
             "mesh.damping_ratio": float(rng.uniform(0.03, 0.15)),
@@ -107,20 +122,21 @@ def random_points(rng, n, kind):
         })
         for _ in range(n)
     ]
+    batch = train_batch(specs)
+    return batch, pack_mod.pack(batch)
 
 
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_rhs_agrees_with_kernel_on_random_states(make_yard, kind):
     # 19 points: full blocks and a padded partial one, whatever the block width (8..32)
     rng = np.random.default_rng(13)
-    batch = gear_batch(random_points(rng, 19, kind))
-    yard = make_yard(batch)
-    args = batch.kernel_args()
+    batch, arrays = random_batch(rng, 19, kind)
+    yard = make_yard(arrays)
     for _ in range(4):
         y = rng.normal(scale=40.0, size=(48, batch.size))  # deep into contact and clearance, both flanks
         psi = float(rng.uniform(-50.0, 500.0))
         want = batch.rhs(psi, y)
-        got = yard.rhs(psi, y, *args)
+        got = arrays.to_train_order(yard.rhs(arrays, psi, arrays.to_paper_order(y)))
         np.testing.assert_allclose(got, want, rtol=0, atol=RHS_RTOL * np.abs(want).max())
 
 
@@ -128,8 +144,8 @@ def test_rhs_agrees_with_kernel_on_random_states(make_yard, kind):
 def test_trajectory_agrees_with_kernel(make_yard, kind):
     """300 steps (in two calls, so step0 is exercised), with records, against one numba call."""
     rng = np.random.default_rng(7 + list(KINDS).index(kind))
-    batch = gear_batch(random_points(rng, 19, kind))
-    yard = make_yard(batch)
+    batch, arrays = random_batch(rng, 19, kind)
+    yard = make_yard(arrays)
     P, spp, n = batch.size, 64, 300
     y0 = rng.normal(scale=5.0, size=(48, P))
     y_nb = y0.copy()
@@ -137,56 +153,75 @@ def test_trajectory_agrees_with_kernel(make_yard, kind):
     d_nb = np.full(P, -1, dtype=np.int64)
     batch.advance(y_nb, 0, n, spp, out_nb, 0, 25, d_nb)
 
-    y_c = y0.copy()
+    y_c = arrays.to_paper_order(y0)
     out_c = np.zeros_like(out_nb)
     d_c = np.full(P, -1, dtype=np.int64)
-    args = batch.kernel_args()
-    yard(y_c, 0, 140, spp, 0.0, 25, out_c, 0, d_c, 1e9, *args)
-    yard(y_c, 140, n - 140, spp, 0.0, 25, out_c, 140 // 25, d_c, 1e9, *args)
+    yard.advance(arrays, y_c, 0, 140, spp, out_c, 0, 25, d_c)
+    yard.advance(arrays, y_c, 140, n - 140, spp, out_c, 140 // 25, 25, d_c)
 
     assert (d_nb == -1).all() and (d_c == -1).all()
     scale = np.abs(y_nb).max()
-    np.testing.assert_allclose(y_c, y_nb, rtol=0, atol=TRAJ_RTOL * scale)
-    np.testing.assert_allclose(out_c, out_nb, rtol=0, atol=TRAJ_RTOL * scale)
+    np.testing.assert_allclose(arrays.to_train_order(y_c), y_nb, rtol=0, atol=TRAJ_RTOL * scale)
+    np.testing.assert_allclose(arrays.to_train_order(out_c), out_nb, rtol=0, atol=TRAJ_RTOL * scale)
     # the states moved far from the start, so agreement is not that of two idle runs
     assert np.abs(y_nb - y0).max() > 0.1 * scale
 
 
 def test_divergence_is_flagged_at_the_same_step(make_yard):
     """A point far beyond RK4's stability limit diverges at the same step as in the kernel; its neighbours do not."""
-    ok = variant()
-    bad = variant(**{"stiffness.scale": 100.0, "mesh.half_backlash_um": 0.0})  # linear mesh, unstable step
-    batch = gear_batch([ok, bad, ok])
-    yard = make_yard(batch)
+    ok = spec_of()
+    bad = spec_of({"stiffness.scale": 100.0, "mesh.half_backlash_um": 0.0})  # linear mesh, unstable step
+    batch = train_batch([ok, bad, ok])
+    arrays = pack_mod.pack(batch)
+    yard = make_yard(arrays)
     want = np.full(3, -1, dtype=np.int64)
     y = np.zeros((48, 3))
     batch.advance(y, 0, 16 * 50, 16, np.zeros((0, 48, 3)), 0, 1, want)
     got = np.full(3, -1, dtype=np.int64)
     y = np.zeros((48, 3))
-    yard(y, 0, 16 * 50, 16, 0.0, 1, np.zeros((0, 48, 3)), 0, got, 1e9, *batch.kernel_args())
+    yard.advance(arrays, y, 0, 16 * 50, 16, np.zeros((0, 48, 3)), 0, 1, got)
     assert want[1] >= 0
     np.testing.assert_array_equal(got, want)
 
 
 def test_compiled_in_topology_refuses_another(make_yard):
-    yard = make_yard(gear_batch([variant()]))
-    batch = gear_batch([variant(**{"mesh.damping_in_contact_only": True})])
+    yard = make_yard(pack_mod.pack([spec_of()]))
+    batch = train_batch([spec_of({"mesh.damping_in_contact_only": True})])
+    arrays = pack_mod.pack(batch)
     y = np.zeros((48, 1))
     if not yard.info.specialized:
-        np.testing.assert_allclose(yard.rhs(0.3, y, *batch.kernel_args()), batch.rhs(0.3, y), rtol=0,
-                                   atol=RHS_RTOL * np.abs(batch.rhs(0.3, y)).max())
+        want = batch.rhs(0.3, y)
+        np.testing.assert_allclose(arrays.to_train_order(yard.rhs(arrays, 0.3, y)), want, rtol=0,
+                                   atol=RHS_RTOL * np.abs(want).max())
         return
     with pytest.raises(ValueError, match="contact_only = True differs from the topology"):
-        yard.rhs(0.3, y, *batch.kernel_args())
+        yard.rhs(arrays, 0.3, y)
 
 
 def test_bad_arrays_are_refused_with_the_name(make_yard):
-    batch = gear_batch([variant()])
-    yard = make_yard(batch)
-    args = list(batch.kernel_args())
-    args[0] = args[0][:20]  # minv of the wrong shape
+    arrays = pack_mod.pack([spec_of()])
+    yard = make_yard(arrays)
+    bad = dict(arrays.arrays, minv=arrays.arrays["minv"][:20])  # minv of the wrong shape
     with pytest.raises(ValueError, match="minv has shape"):
-        yard.rhs(0.0, np.zeros((48, 1)), *args)
+        yard.rhs(bad, 0.0, np.zeros((48, 1)))
+    missing = {k: v for k, v in arrays.arrays.items() if k != "brg_kn"}
+    with pytest.raises(ValueError, match="the packed arrays lack brg_kn"):
+        yard.rhs(missing, 0.0, np.zeros((48, 1)))
     with pytest.raises(ValueError, match="y must be a writable C-contiguous float64"):
-        yard(np.zeros((48, 1), dtype=np.float32), 0, 1, 16, 0.0, 1, np.zeros((0, 48, 1)), 0,
-             np.full(1, -1, dtype=np.int64), 1e9, *batch.kernel_args())
+        yard.advance(arrays, np.zeros((48, 1), dtype=np.float32), 0, 1, 16, np.zeros((0, 48, 1)), 0, 1,
+                     np.full(1, -1, dtype=np.int64))
+
+
+def test_packer_refuses_a_train_not_of_the_paper_topology():
+    """The two-stage preset has 50 DOFs; a paper train whose linear element joins DOFs of different
+    scales (a coupling the C code's q_i - q_j elements cannot express) is refused naming the element."""
+    with pytest.raises(pack_mod.NotPaperTopology, match=r"'two-stage' is not of the paper topology.*50 DOFs"):
+        pack_mod.pack(load_run("two-stage").spec())
+    spec = spec_of()
+    lin = spec.linear
+    e = int(np.flatnonzero(lin.j >= 0)[0])
+    gj = lin.gj.copy()
+    gj[e] = 2.0 * gj[e]
+    odd = dataclasses.replace(spec, linear=dataclasses.replace(lin, gj=gj))
+    with pytest.raises(pack_mod.NotPaperTopology, match=f"linear element '{lin.names[e]}' joins DOFs of different"):
+        pack_mod.pack(odd)

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from herringbone.config import load_config, with_values
-from herringbone.model.assembly import build_model
+from tests.model.si import si_pair
 from herringbone.model.bearing import BallBearingGeometry
 from herringbone.model.bearing_orders import RollingElementSet, bearing_frequencies, bearing_orders
 
@@ -66,7 +66,7 @@ def test_orders_agree_with_the_cage_speed_of_the_model_kernel(angle_deg):
     # [MODEL] cage_ratio = omega_c / omega_mesh with shaft speed / mesh = 1/z of that shaft
     cfg = with_values(load_config("paper"), {"bearings.A.contact_angle_deg": angle_deg,
                                              "bearings.B.contact_angle_deg": angle_deg})
-    m = build_model(cfg)
+    m = si_pair(cfg)
     z_of = {"A": m.geometry.z1, "B": m.geometry.z2}
     for node in m.bearings:
         bc = getattr(m.config.bearings, node.name[0])

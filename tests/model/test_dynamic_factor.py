@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from herringbone.config import load_config, with_values
-from herringbone.model.assembly import build_model
+from tests.model.si import si_pair
 from herringbone.model.geometry import gear_pair_geometry
 from herringbone.model.iso6336 import iso6336_stiffness
 from herringbone.model.dynamic_factor import (
@@ -47,7 +47,7 @@ def _hand_cv(e):
 
 
 def _model(pair=None):
-    return build_model(with_values(load_config("paper"), _iso_config(pair or {})))
+    return si_pair(with_values(load_config("paper"), _iso_config(pair or {})))
 
 
 def _pair_args(model, line_load_n_per_mm=300.0, k_a=1.25, helices=1):

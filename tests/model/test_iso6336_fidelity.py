@@ -20,7 +20,7 @@ from scipy.integrate import quad
 
 from herringbone.config import load_config, with_values
 from herringbone.errors import ConfigError
-from herringbone.model.assembly import build_model
+from tests.model.si import si_pair
 from herringbone.model.geometry import gear_pair_geometry
 from herringbone.model.iso6336 import iso6336_stiffness, specific_load_warnings
 from herringbone.model.mesh_stiffness import (
@@ -92,7 +92,7 @@ def _iso_config(extra: dict) -> dict:
 def test_transverse_reading_reproduces_iso_resonance_speed(pair):
     # [ISO] 6.5.3: "m_red is the relative mass of a gear pair, i.e. of the mass per unit face
     # width of each gear, referred to its base radius or to the line of action" (Formula (7)).
-    model = build_model(with_values(load_config("paper"), _iso_config(pair)))
+    model = si_pair(with_values(load_config("paper"), _iso_config(pair)))
     assert model.waves[0].mean == pytest.approx(
         model.iso.c_gamma_alpha * model.geometry.face_width / math.cos(model.geometry.beta_b) ** 2,
         rel=1e-13)
@@ -104,7 +104,7 @@ def test_transverse_reading_reproduces_iso_resonance_speed(pair):
 def test_normal_reading_misses_iso_resonance_by_cos_beta_b(pair):
     # [ISO] 9.1: "The value c' for helical gears is the maximum stiffness calculated in the
     # transverse plane"; read on the normal line it lowers the mode by cos(beta_b) [HAND].
-    model = build_model(with_values(load_config("paper"), {**_iso_config(pair), "stiffness.plane": "normal"}))
+    model = si_pair(with_values(load_config("paper"), {**_iso_config(pair), "stiffness.plane": "normal"}))
     ratio = _two_disc_speed(model) / _iso_n_e1(model)
     assert ratio == pytest.approx(math.cos(model.geometry.beta_b), rel=1e-6)
     assert ratio < 0.97  # 0.936 (paper pair) and 0.940: a real difference, not round-off
@@ -119,9 +119,9 @@ def test_plane_defaults_and_paper_preset():
     paper = load_config("paper")
     assert paper.stiffness.plane == "normal"
     # paper preset numbers unchanged: k_bar = 880.73 N/um (docs/model.md §3, paper wave, ISO forms)
-    m = build_model(paper)
+    m = si_pair(paper)
     assert m.k_ref / 1e6 == pytest.approx(880.73, abs=0.005)
-    user = build_model(with_values(paper, {"stiffness.plane": "transverse"}))
+    user = si_pair(with_values(paper, {"stiffness.plane": "transverse"}))
     bb = math.asin(math.sin(22 * DEG) * math.cos(20 * DEG))  # [HAND] 20.6106 deg
     assert user.k_ref / m.k_ref == pytest.approx(1 / math.cos(bb) ** 2, rel=1e-13)
     assert 1 / math.cos(bb) ** 2 == pytest.approx(1.1414, abs=1e-4)  # the 14 % of docs/model.md §12
@@ -172,12 +172,12 @@ def test_specific_load_range():
     iso = iso6336_stiffness(geo, tangential_load_per_width=50e3)
     assert [w.quantity for w in iso.warnings] == ["specific_load"]
     assert iso.to_dict()["warnings"][0].startswith("specific load")
-    paper = build_model(load_config("paper"))
+    paper = si_pair(load_config("paper"))
     # [HAND] T_p/2/r1/b with T_p = 11.99 N m (docs/model.md §11), r1 = 59.3194 mm, b = 60 mm
-    (w,) = model_warnings(paper)
+    (w,) = model_warnings(paper.spec)
     assert w.value == pytest.approx(paper.input_torque / 2 / 59.3194e-3 / 60e-3 * 1e-3, rel=1e-5)
     assert w.value == pytest.approx(1.68, abs=0.01)
-    rows = stiffness_report(paper)["validity (ISO 6336-1 method B, ISO 21771)"]
+    rows = stiffness_report(paper.spec)["validity (ISO 6336-1 method B, ISO 21771)"]
     assert rows[0][0] == "specific_load" and "9.3.1 g)" in rows[0][3]
 
 
@@ -256,11 +256,11 @@ def test_high_contact_ratio_model_builds_with_consistent_wave():
            "gears.addendum_coeff": 1.2, "gears.dedendum_coeff": 1.45}
     paper = load_config("paper")
     with pytest.raises(ConfigError, match="stiffness.wave"):
-        build_model(with_values(paper, cfg))
-    m = build_model(with_values(paper, {**cfg, "stiffness.wave": "consistent"}))
+        si_pair(with_values(paper, cfg))
+    m = si_pair(with_values(paper, {**cfg, "stiffness.wave": "consistent"}))
     assert m.waves[0].pairs_low == 2
     assert m.k_ref == pytest.approx(m.iso.c_gamma_alpha * 60e-3, rel=1e-13)  # plane 'normal' (preset)
-    rows = dict((r[0], r[1]) for r in stiffness_report(m)["mesh stiffness wave (Eq. 9)"])
+    rows = dict((r[0], r[1]) for r in stiffness_report(m.spec)["mesh stiffness wave (Eq. 9)"])
     T = m.mesh_period
     eps = m.geometry.eps_alpha
     assert rows["contact_duration_2_pairs"] == pytest.approx((3 - eps) * T, rel=1e-12)

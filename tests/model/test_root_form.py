@@ -19,7 +19,7 @@ import pytest
 
 from herringbone.config import load_config, with_values
 from herringbone.errors import ConfigError
-from herringbone.model.assembly import build_model
+from tests.model.si import si_pair
 from herringbone.model.geometry import gear_pair_geometry
 
 DEG = math.pi / 180.0
@@ -200,8 +200,8 @@ def test_tip_reaching_the_mating_root_is_refused():
     assert f"{c * 1e3:.6g} mm" in str(info.value)
     # through the configuration: a ConfigError naming the configuration fields
     with pytest.raises(ConfigError) as cinfo:
-        build_model(with_values(load_config("paper"), {"gears.dedendum_coeff": 1.05}))
+        si_pair(with_values(load_config("paper"), {"gears.dedendum_coeff": 1.05}))
     msg = str(cinfo.value)
     assert "gears.dedendum_coeff" in msg and "gears.addendum_coeff" in msg
     with pytest.raises(ConfigError, match="gears.root_radius_coeff"):
-        build_model(with_values(load_config("paper"), {"gears.root_radius_coeff": 0.55}))
+        si_pair(with_values(load_config("paper"), {"gears.root_radius_coeff": 0.55}))

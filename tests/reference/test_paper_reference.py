@@ -1,10 +1,10 @@
-"""The paper configuration reproduces the numbers stored before the train-of-elements redesign (issue 9).
+"""The stored record of the pre-redesign 24-DOF model (issue 9) and its tolerances.
 
-Source of the expected values: ``paper_reference.npz``, written once by ``make_paper_reference.py``
-from a clean worktree of commit 3130a46 (the last commit before the redesign). It is a regression
-record of the pre-redesign 24-DOF model, not an independent derivation; the physics of that model is
-checked independently elsewhere (tests/model, tests/systems). After the redesign this test must be
-rewritten to take the same quantities from the ``paper`` train preset, with the same tolerances.
+``paper_reference.npz`` was written once by ``make_paper_reference.py`` from a clean worktree of
+commit 3130a46 (the last commit before the redesign). It is a regression record, not an independent
+derivation. The redesigned model is compared with it in tests/train/test_paper_preset.py (arrays,
+statics, frequencies, modes) and tests/train/test_train_kernel.py (1,000-step trajectories); this
+module checks the record itself and holds the helpers and tolerances those tests share.
 
 Tolerances (what round-off allows, measured on the stored case):
 
@@ -13,10 +13,9 @@ Tolerances (what round-off allows, measured on the stored case):
   solver returns q within 3e-14 of max|q|. The solver's default tolerance (1e-10) leaves q uncertain
   by ~2e-11, so that answer is compared at 1e-10.
 * natural frequencies: a backward-stable symmetric eigensolver delivers the eigenvalues omega^2 to
-  ~eps ||M^-1 K|| absolute, so omega^2 is compared to 1e-13 of the largest omega^2 (an independently
-  assembled copy of the paper model, tests/train/test_paper_preset.py, agrees to 1e-15 of it), which
-  is rtol 1e-12 on omega for omega >= 0.2 and looser below it (1.2e-12 was measured on mode 3, omega =
-  0.037); the rigid-rotation mode (omega = 6e-9, pure round-off) is only required to stay below 1e-6.
+  ~eps ||M^-1 K|| absolute, so omega^2 is compared to 1e-13 of the largest omega^2, which is rtol
+  1e-12 on omega for omega >= 0.2 and looser below it; the rigid-rotation mode (omega = 6e-9, pure
+  round-off) is only required to stay below 1e-6.
 * mode shapes (mass-normalised, compared up to sign), 1e-10 of the largest entry: eigenvector
   round-off is ~eps ||K|| / gap, with the smallest relative gap (modes 20-21, 1 %) giving 4e-14;
   mesh energy shares (fractions of 1) to 1e-11 absolute.
@@ -31,11 +30,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pytest
 
-from .make_paper_reference import (
-    N_STEPS, RECORD_EVERY, STATIC_TOL, STEPS_PER_PERIOD, initial_state, paper_nd, trajectory,
-)
+from .make_paper_reference import N_STEPS, RECORD_EVERY, STEPS_PER_PERIOD, initial_state
 
 REF = np.load(Path(__file__).with_name("paper_reference.npz"))
 
@@ -55,68 +51,12 @@ def assert_frequencies_match(omega, ref_omega):
     assert omega[~elastic].max() < 1e-6
 
 
-@pytest.fixture(scope="module")
-def nd():
-    return paper_nd("rotating")
-
-
-@pytest.fixture(scope="module")
-def equilibrium(nd):
-    from herringbone.systems.statics import static_equilibrium
-
-    eq = static_equilibrium(nd, tol=STATIC_TOL)
-    assert eq.success, eq.message
-    return eq
-
-
 def test_reference_file_records_its_inputs():
     assert str(REF["commit"]) == "3130a4697f1782eec5e1bbc37aa44d9ed7a70d31"
     assert int(REF["n_steps"]) == N_STEPS == 1000
     assert int(REF["steps_per_period"]) == STEPS_PER_PERIOD
     assert REF["traj_rotating"].shape == (N_STEPS // RECORD_EVERY, 48)
     np.testing.assert_array_equal(REF["traj_y0"], initial_state(REF["static_q"]))
-
-
-def test_static_equilibrium(nd, equilibrium):
-    from herringbone.kernels.reference import dead_zone
-    from herringbone.systems.statics import static_equilibrium
-
-    eq = equilibrium
-    _close(eq.q, REF["static_q"], 1e-12, "static q")
-    _close(eq.mesh_deflection, REF["static_mesh_deflection"], 1e-12, "mesh deflection")
-    _close(nd.kap0 * dead_zone(eq.mesh_deflection, nd.mesh_b), REF["static_mesh_force"], 1e-12, "mesh force")
-    _close(eq.bearing_force, REF["static_bearing_force"], 1e-12, "bearing force")
-    scales = np.array([nd.length, nd.omega_n, nd.m_e, nd.k_ref])
-    np.testing.assert_allclose(scales, REF["scales"], rtol=1e-13)
-    default = static_equilibrium(nd)
-    _close(default.q, REF["static_q_default_tol"], 1e-10, "static q at the default tolerance")
-
-
-def test_natural_frequencies_and_modes(nd, equilibrium):
-    from herringbone.systems.modal import modal_analysis
-
-    modes = modal_analysis(nd, equilibrium)
-    ref_omega = REF["modes_omega"]
-    assert len(modes.omega) == 24
-    elastic = ref_omega > 1e-6
-    assert elastic.sum() == 23
-    assert_frequencies_match(modes.omega, ref_omega)
-    high = ref_omega > 0.2
-    np.testing.assert_allclose(modes.frequency_hz[high], REF["modes_frequency_hz"][high], rtol=1e-12)
-    assert modes.omega[~elastic].max() < 1e-6
-    ref_shapes = REF["modes_shapes"]
-    sign = np.sign(np.einsum("ik,ik->k", modes.shapes, ref_shapes))
-    _close(modes.shapes * sign, ref_shapes, 1e-10, "mode shapes")
-    np.testing.assert_allclose(modes.mesh_energy_share, REF["modes_mesh_energy_share"], rtol=0, atol=1e-11)
-
-
-@pytest.mark.parametrize("cage", ["rotating", "frozen"])
-def test_thousand_step_trajectory(cage):
-    ref = REF[f"traj_{cage}"]
-    traj = trajectory(paper_nd(cage), REF["traj_y0"])
-    scale = np.abs(ref).max(axis=0)
-    err = (np.abs(traj - ref) / scale).max()
-    assert err <= 1e-10, f"{cage} cage: max error {err:.3e} of the component scale"
 
 
 def test_cage_setting_matters():

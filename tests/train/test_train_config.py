@@ -97,7 +97,7 @@ def test_disconnected_torque_path():
 def test_field_errors_name_field_and_value():
     data = _paper_data()
     data["meshes"][0]["helix_angle_deg"] = 60.0
-    _refused(data, "meshes.0.helix_angle_deg = 60.0", "less than 45")
+    _refused(data, "meshes.main.helix_angle_deg = 60.0", "less than 45")  # the element by name, not index
     data = _paper_data()
     data["meshes"][0]["mesh_phase"] = [0.0, 0.2, 0.4]
     _refused(data, "mesh 'main'", "mesh_phase", "2 value(s)")

@@ -1,4 +1,4 @@
-"""The generated train kernel (herringbone.kernels.train_rk4).
+"""The train kernel generated per family set (herringbone.kernels.codegen, systems/train_batch.py).
 
 * The ``paper`` preset reproduces the stored pre-redesign 1,000-step trajectories (frozen and
   rotating cage) to round-off (tests/reference/paper_reference.npz; tolerance as stated in
@@ -169,12 +169,12 @@ def test_bit_identical_across_batches_and_chunks():
 def test_runs_leave_the_batch_unchanged():
     """The kernel rescales block-local copies only: a batch gives the same result every time."""
     batch = train_batch([build_train(load_train("paper"))])
-    before = [a.copy() for a in batch.lin[4:]] + [batch.mesh[1].copy()]
+    before = [a.copy() for a in batch.lin[4:]] + [batch.family_arrays("helical_mesh")[1].copy()]
     y0 = np.concatenate([static_equilibrium(batch.specs[0]).q, np.zeros(24)])[:, None]
     first = _run(batch, y0, 64, 64, 8)[0]
     rhs1 = batch.rhs(0.3, first)
     second = _run(batch, y0, 64, 64, 8)[0]
     assert np.array_equal(first, second)
     assert np.array_equal(rhs1, batch.rhs(0.3, first))
-    for a, b in zip(before, [*batch.lin[4:], batch.mesh[1]]):
+    for a, b in zip(before, [*batch.lin[4:], batch.family_arrays("helical_mesh")[1]]):
         assert np.array_equal(a, b)

@@ -11,6 +11,12 @@ each lane carries its state from one value to the next (up the segment for
 ``direction="up"``, down for ``"down"``), so hysteresis and coexisting attractors show
 as differences between the two sweeps. Each lane starts cold (from ``initial``) at its
 segment's first value; more lanes run faster, fewer lanes continue further.
+
+Each stage is one pass of the per-point pipeline of :mod:`herringbone.analysis.pipeline`
+(integration streamed into a :class:`~herringbone.analysis.pipeline.Collector`); the motion classes
+and Lyapunov exponents of all values are computed once at the end, by the pipeline's
+:func:`~herringbone.analysis.pipeline.classify_points` and
+:func:`~herringbone.analysis.pipeline.lyapunov_points`.
 """
 
 from __future__ import annotations
@@ -22,10 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SimulationDiverged
-from ..integrate.fixed_step import ProgressCallback, run_chunked
+from ..integrate.fixed_step import ProgressCallback
 from ..systems.base import System
-from .classify import MotionClass, classify_motion
-from .lyapunov import largest_lyapunov
+from .classify import MotionClass
+from .pipeline import Collector, PipelineSettings, classify_points, integrate_points, lyapunov_points
 from .spectra import spectrum_waterfall
 
 __all__ = ["SweepData", "sweep", "lane_schedule"]
@@ -96,50 +102,6 @@ def lane_schedule(n: int, lanes: int, direction: str) -> list[np.ndarray]:
     return [np.array([s[k] if k < len(s) else -1 for s in segments]) for k in range(depth)]
 
 
-class _Collector:
-    """Streams records into Poincaré samples, running statistics and a bounded window for spectra."""
-
-    def __init__(self, system: System, observables: Sequence[str] | None, samples_per_period: int, n_periods: int,
-                 spectrum_of: Sequence[str] = (), spectrum_periods: int = 0):
-        self.system = system
-        self.names = observables
-        self.spp = samples_per_period
-        self.poincare: dict[str, list] = {}
-        self.acc: dict[str, dict] = {}
-        self.n = 0
-        self.window = spectrum_periods * samples_per_period
-        self.spectrum_of = tuple(spectrum_of) if spectrum_periods else ()
-        self.tail: dict[str, np.ndarray] = {}
-
-    def __call__(self, psi, Y):
-        obs = self.system.observe(psi, Y)
-        names = self.names or list(obs)
-        for name in self.spectrum_of:  # keep only the last `window` samples
-            prev = self.tail.get(name)
-            joined = obs[name] if prev is None else np.concatenate([prev, obs[name]], axis=0)
-            self.tail[name] = joined[-self.window:]
-        strobe = slice(self.spp - 1, None, self.spp)
-        for name in names:
-            v = obs[name]
-            self.poincare.setdefault(name, []).append(v[strobe])
-            a = self.acc.setdefault(name, {"min": np.full(v.shape[1], np.inf), "max": np.full(v.shape[1], -np.inf),
-                                           "sum": np.zeros(v.shape[1]), "sq": np.zeros(v.shape[1])})
-            a["min"] = np.minimum(a["min"], v.min(axis=0))
-            a["max"] = np.maximum(a["max"], v.max(axis=0))
-            a["sum"] += v.sum(axis=0)
-            a["sq"] += (v * v).sum(axis=0)
-        self.n += len(psi)
-
-    def result(self):
-        poincare = {k: np.concatenate(v, axis=0).T for k, v in self.poincare.items()}  # (P, n_rec)
-        stats = {
-            k: {"min": a["min"], "max": a["max"], "mean": a["sum"] / self.n,
-                "rms": np.sqrt(np.maximum(a["sq"] / self.n - (a["sum"] / self.n) ** 2, 0.0))}
-            for k, a in self.acc.items()
-        }
-        return poincare, stats
-
-
 def sweep(
     build: Callable[[np.ndarray], System],
     values: Sequence[float],
@@ -162,6 +124,7 @@ def sweep(
     spectrum_max_frequency: float | None = None,
     spectrum_bins: int = 512,
     progress: ProgressCallback | None = None,
+    observe: Callable[[System, np.ndarray, np.ndarray], dict] | None = None,
 ) -> SweepData:
     """Sweep a parameter with continuation and return Poincaré points, statistics and motion classes.
 
@@ -179,7 +142,7 @@ def sweep(
         Samples per period for the statistics (must divide ``steps_per_period``); the
         Poincaré sample is the last of each period.
     observables : sequence of str, optional
-        Names from ``system.observe``; all when None.
+        Names from ``system.observe`` (or ``observe``); all when None.
     classify_on : str, optional
         Observables whose Poincaré samples decide the motion class: this one (default: all
         requested observables together).
@@ -193,6 +156,9 @@ def sweep(
         periods, an integer number of periods) are kept for a waterfall plot, resampled
         onto ``spectrum_bins`` frequencies in [0, ``spectrum_max_frequency``] (cycles per
         unit time; default: twice the largest excitation frequency).
+    observe : callable, optional
+        ``observe(system, psi, Y) -> {name: (N, P)}`` instead of ``system.observe`` (for a gear
+        train: :func:`herringbone.analysis.pipeline.mesh_observables`).
 
     Raises
     ------
@@ -208,11 +174,10 @@ def sweep(
         raise ValueError("values must be a non-empty 1-D sequence")
     if np.any(np.diff(vals) < 0):
         raise ValueError("values must be in increasing order")
-    if steps_per_period % samples_per_period:
-        raise ValueError(f"samples_per_period = {samples_per_period} must divide steps_per_period = {steps_per_period}")
+    settings = PipelineSettings(steps_per_period, transient_periods, recorded_periods, samples_per_period,
+                                lyapunov_periods, max_period, rtol)
     N = len(vals)
     stages = lane_schedule(N, lanes, direction)
-    every = steps_per_period // samples_per_period
     state = None
     poincare: dict[str, np.ndarray] = {}
     stats: dict[str, dict] = {}
@@ -241,18 +206,19 @@ def sweep(
                 final = np.zeros((system.n_state, N))
             else:
                 y = np.ascontiguousarray(state[:, active])
-            col = _Collector(system, observables, samples_per_period, recorded_periods, spectrum_of, spectrum_periods)
+            view = system.observe if observe is None else (lambda psi, Y, system=system: observe(system, psi, Y))
+            col = Collector(view, samples_per_period, observables, spectrum_of=spectrum_of,
+                            spectrum_periods=spectrum_periods if spectrum_of else 0)
 
             def prog(done, _total, s=s):
                 if progress is not None:
                     progress(s * per_stage + done, total)
 
-            st = run_chunked(system, y, steps_per_period=steps_per_period, transient_periods=transient_periods,
-                             recorded_periods=recorded_periods, record_every=every, on_records=col, progress=prog)
+            st = integrate_points(system, y, settings, col, progress=prog)
             if st.interrupted:
                 interrupted = True
                 break
-            pc, stt = col.result()
+            pc, stt = col.poincare(), col.stats()
             for name, v in pc.items():
                 if name not in poincare:
                     poincare[name] = np.full((N, v.shape[1]), np.nan)
@@ -300,42 +266,31 @@ def sweep(
     for amp in spectra.values():
         amp[~completed] = np.nan
     lyapunov = lyapunov and not interrupted
-    names = list(poincare)
-    keys = [classify_on] if classify_on else names
-    motion: list[MotionClass] = []
-    # tolerance relative to the size of the whole attractor (range over all samples), not of the
-    # Poincaré cloud, so that a period-1 point with a decaying remnant of the transient is still P1
-    span = np.stack([stats[k]["max"] - stats[k]["min"] for k in keys], axis=1)  # (N, n_keys)
-    for i in range(N):
-        pts = np.stack([poincare[k][i] for k in keys], axis=1)
-        if diverged[i] or not completed[i] or not np.all(np.isfinite(pts)):
-            motion.append(MotionClass(kind="unresolved", period=None,
-                                      evidence={"diverged": bool(diverged[i]), "computed": bool(completed[i])}))
-            continue
-        motion.append(classify_motion(pts, max_period=max_period, rtol=rtol, atol=rtol * float(span[i].max()) + 1e-12))
+    keys = [classify_on] if classify_on else list(poincare)
+    valid = completed & ~diverged
+    motion: list[MotionClass] = classify_points(poincare, stats, settings, keys=keys, valid=valid)
+    for i in np.flatnonzero(~valid):
+        motion[i] = MotionClass(kind="unresolved", period=None,
+                                evidence={"diverged": bool(diverged[i]), "computed": bool(completed[i])})
     lyap = lerr = None
     if lyapunov:
-        lyap = np.full(N, np.nan)
-        lerr = np.full(N, np.nan)
-        todo = np.array([i for i, m in enumerate(motion) if m.kind != "periodic" and completed[i] and not diverged[i]],
-                        dtype=int)
-        r = None
+        lyap, lerr = np.full(N, np.nan), np.full(N, np.nan)
+        todo = np.array([i for i, m in enumerate(motion) if m.kind != "periodic" and valid[i]], dtype=int)
         if len(todo):
             system = build(vals[todo])
             try:
-                r = largest_lyapunov(system, final[:, todo], steps_per_period=steps_per_period,
-                                     periods=lyapunov_periods)
+                lam, err, _ = lyapunov_points(system, final[:, todo], np.arange(len(todo)), settings)
             except KeyboardInterrupt:  # keep the finished sweep, without exponents
                 interrupted = True
                 log.warning("sweep interrupted while computing Lyapunov exponents: all %d values are kept, "
                             "without exponents", N)
-        if r is not None:
-            lyap[todo] = r.per_period
-            lerr[todo] = r.error * system.period
-            for j, i in enumerate(todo):
-                pts = np.stack([poincare[k][i] for k in keys], axis=1)
-                motion[i] = classify_motion(pts, lyapunov=r.per_period[j], lyapunov_error=lerr[i],
-                                            max_period=max_period, rtol=rtol, atol=rtol * float(span[i].max()) + 1e-12)
+            else:
+                lyap[todo], lerr[todo] = lam, err
+                again = classify_points({k: v[todo] for k, v in poincare.items()},
+                                        {k: {n: a[todo] for n, a in d.items()} for k, d in stats.items()}, settings,
+                                        keys=keys, lyapunov=lam, lyapunov_error=err)
+                for i, m in zip(todo, again):
+                    motion[i] = m
     return SweepData(values=vals, poincare=poincare, stats=stats, final_state=final, diverged=diverged, motion=motion,
                      lyapunov=lyap, lyapunov_error=lerr, direction=direction, samples_per_period=samples_per_period,
                      spectra=spectra or None, spectrum_frequency=f_grid, completed=completed,

@@ -10,7 +10,7 @@ A train is a list of elements in named tables; names, not indices, connect them:
   own mesh phases, i.e. a stagger);
 * ``[[springs]]`` (linear spring-dampers between two stations or a station and ``"ground"``),
   ``[[couplings]]`` (torsional and lateral springs joining two shafts);
-* ``[[ball_bearings]]`` and ``[[roller_bearings]]`` on stations;
+* ``[[ball_bearings]]``, ``[[roller_bearings]]`` and ``[[journal_bearings]]`` on stations;
 * ``[load]`` (input torque on named stations, balancing output torque, fluctuation),
   ``[excitation]``, ``[scaling]``, ``[material]``, and train-wide ``gravity_m_s2``,
   ``structural_damping_ratio``, ``cage``.
@@ -31,10 +31,12 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..errors import ConfigError
+from .schema import IntegrationConfig
 
 __all__ = [
     "StationSpec", "SegmentSpec", "ShaftSpec", "GearSpec", "MeshSpec", "SpringSpec", "CouplingSpec",
-    "BallBearingSpec", "RollerBearingSpec", "TrainLoad", "TrainExcitation", "TrainScaling", "TrainMaterial",
+    "BallBearingSpec", "RollerBearingSpec", "JournalBearingSpec", "TrainLoad", "TrainExcitation", "TrainScaling",
+    "TrainMaterial",
     "TrainConfig", "PRESETS", "load_train", "parse_train",
 ]
 
@@ -112,6 +114,13 @@ class MeshSpec(_Spec):
     wave: Literal["paper", "consistent"] = "paper"
     fourier_order: int = Field(5, ge=0, le=40)
     stiffness_scale: float = Field(1.0, gt=0.0, le=100.0)
+    plane: Literal["transverse", "normal"] = Field(
+        "transverse", description="plane of ISO's c' and c_gamma: 'transverse' (ISO 6336-1:2019 9.1) puts "
+                                  "c b/cos^2(beta_b) on the normal mesh line, 'normal' c b (the paper's reading)")
+    low_load_correction: bool = Field(False, description="ISO 6336-1 low-load factor from the mean tangential load")
+    root_radius_coeff: float = Field(0.38, ge=0.0, le=0.6, description="basic-rack root fillet radius rho_fP/m_n")
+    rim_thickness_mm: float | None = Field(None, gt=0.0, le=1000.0, description="s_R for ISO C_R; omit for solid")
+    web_thickness_mm: float | None = Field(None, gt=0.0, le=2000.0, description="b_s for ISO C_R; omit for solid")
     mesh_phase: list[float] = Field(default_factory=lambda: [0.0], description="per helix, mesh periods in [0, 1)")
     te_phase_deg: list[float] = Field(default_factory=lambda: [0.0], description="per helix")
     static_error_um: list[float] = Field(default_factory=lambda: [0.0],
@@ -197,6 +206,24 @@ class RollerBearingSpec(_Spec):
     damping_ratio: float = Field(0.0, ge=0.0, le=5.0, description="grounded damping c = 2 xi m_station omega_n")
 
 
+class JournalBearingSpec(_Spec):
+    """A plain journal bearing supporting a station (short-bearing film, half-Sommerfeld cavitation)."""
+
+    name: str
+    station: str
+    diameter_mm: float = Field(gt=0.0, le=5000.0, description="journal diameter D")
+    length_mm: float = Field(gt=0.0, le=5000.0, description="bearing length L (short-bearing theory: L/D <= 1)")
+    radial_clearance_um: float = Field(gt=0.0, le=5000.0, description="radial clearance c")
+    viscosity_Pa_s: float = Field(gt=0.0, le=10.0, description="dynamic viscosity of the oil film")
+
+    @model_validator(mode="after")
+    def _short(self):
+        if self.length_mm > self.diameter_mm:
+            raise ValueError(f"journal bearing '{self.name}': length_mm = {self.length_mm} exceeds diameter_mm = "
+                             f"{self.diameter_mm}; the short-bearing law needs L/D <= 1")
+        return self
+
+
 class TrainLoad(_Spec):
     """Input torque (or the dimensionless mean load of the reference mesh) and the balancing output torque."""
 
@@ -220,7 +247,7 @@ class TrainLoad(_Spec):
 class TrainExcitation(_Spec):
     """omega_e = omega_m / omega_n of the reference mesh, or the input speed."""
 
-    frequency_ratio: float | None = Field(1.0, gt=0.0, le=50.0)
+    frequency_ratio: float | None = Field(1.0, ge=1e-3, le=50.0)
     input_speed_rpm: float | None = Field(None, gt=0.0)
 
     @model_validator(mode="before")
@@ -265,6 +292,7 @@ class TrainConfig(_Spec):
     couplings: list[CouplingSpec] = Field(default_factory=list)
     ball_bearings: list[BallBearingSpec] = Field(default_factory=list)
     roller_bearings: list[RollerBearingSpec] = Field(default_factory=list)
+    journal_bearings: list[JournalBearingSpec] = Field(default_factory=list)
     load: TrainLoad | None = None
     excitation: TrainExcitation = Field(default_factory=TrainExcitation)
     scaling: TrainScaling = Field(default_factory=TrainScaling)
@@ -273,6 +301,8 @@ class TrainConfig(_Spec):
     structural_damping_ratio: float = Field(0.02, ge=0.0, le=2.0)
     cage: Literal["rotating", "frozen"] = "rotating"
     cage_phase_deg: float = Field(0.0, ge=-360.0, le=360.0)
+    integration: IntegrationConfig = Field(default_factory=IntegrationConfig,
+                                           description="how commands integrate the train (not part of the model)")
 
     # ------------------------------------------------------------------ lookups
     def station_shaft(self) -> dict[str, str]:
@@ -309,7 +339,7 @@ class TrainConfig(_Spec):
                 yield "segment", seg.name
         for kind, items in (("gear", self.gears), ("mesh", self.meshes), ("spring", self.springs),
                             ("coupling", self.couplings), ("ball bearing", self.ball_bearings),
-                            ("roller bearing", self.roller_bearings)):
+                            ("roller bearing", self.roller_bearings), ("journal bearing", self.journal_bearings)):
             for it in items:
                 yield kind, it.name
 
@@ -357,7 +387,7 @@ class TrainConfig(_Spec):
             if a in shaft_of and b in shaft_of and shaft_of[a] == shaft_of[b]:
                 problems.append(f"coupling '{c.name}' joins stations '{a}' and '{b}' of the same shaft "
                                 f"'{shaft_of[a]}' (use a spring or a segment)")
-        for b in (*self.ball_bearings, *self.roller_bearings):
+        for b in (*self.ball_bearings, *self.roller_bearings, *self.journal_bearings):
             need(f"bearing '{b.name}'", b.station)
             if b.station in shaft_of and not {"x", "y"} <= set(self.station(b.station).directions):
                 problems.append(f"bearing '{b.name}': station '{b.station}' has no x and y DOFs")
@@ -435,10 +465,24 @@ class TrainConfig(_Spec):
                 f"no chain of meshes or couplings joins them (shafts reached from the input: {sorted(reached)})")
 
 
-def _format(err: ValidationError) -> list[str]:
+def _named_loc(loc: tuple, data) -> str:
+    """A pydantic location with list indices replaced by the element's name (``meshes.stage1.face_width_mm``)."""
+    parts, node = [], data
+    for p in loc:
+        if isinstance(p, int) and isinstance(node, list) and p < len(node):
+            node = node[p]
+            name = node.get("name") if isinstance(node, dict) else None
+            parts.append(str(name) if isinstance(name, str) and name else str(p))
+        else:
+            node = node.get(p) if isinstance(node, dict) else None
+            parts.append(str(p))
+    return ".".join(parts)
+
+
+def _format(err: ValidationError, data=None) -> list[str]:
     out = []
     for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"])
+        loc = _named_loc(e["loc"], data)
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] in ("value_error", "assertion_error") or not loc:
             out.extend(f"{loc + ': ' if loc else ''}{line}" for line in msg.splitlines())
@@ -452,7 +496,7 @@ def parse_train(data: dict, source: str = "train configuration") -> TrainConfig:
     try:
         return TrainConfig.model_validate(data)
     except ValidationError as err:
-        raise ConfigError(_format(err), source) from None
+        raise ConfigError(_format(err, data), source) from None
 
 
 def load_train(path_or_name: str | Path) -> TrainConfig:

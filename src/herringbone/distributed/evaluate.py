@@ -1,13 +1,14 @@
 """Motion-regime indicators of many operating points at once: the unit of work of a parameter map.
 
-:func:`evaluate_points` integrates a batch of gear-model points from their static
-equilibria and returns, per point, the period of the stroboscopic map, the motion class,
-the largest Lyapunov exponent, the contact regime of each mesh, and the RMS of the
-dynamic mesh and bearing forces. Each point's arithmetic does not depend on which other
-points share its batch (the compiled kernel rounds every point identically whatever its
-place in a batch, every point starts from its own static equilibrium solved from one
-shared guess, and the Lyapunov separation direction is the same for all points), so
-results are bit-identical however the points are chunked.
+:func:`evaluate_points` integrates a batch of points of one gear train from their static
+equilibria (:mod:`herringbone.analysis.pipeline`) and returns, per point, the period of the
+stroboscopic map, the motion class, the largest Lyapunov exponent, the contact regime of each
+helix, and the mean and RMS of the dynamic mesh force of every helix and the RMS of the force of
+every rolling bearing (:func:`map_outputs`). Each point's arithmetic does not depend on which
+other points share its batch (the compiled kernel rounds every point identically whatever its
+place in a batch, every point starts from its own static equilibrium solved from one shared
+guess, observables are evaluated point by point, and the Lyapunov separation direction is the
+same for all points), so results are bit-identical however the points are chunked.
 """
 
 from __future__ import annotations
@@ -16,35 +17,35 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..analysis.classify import classify_motion, contact_regime
-from ..analysis.lyapunov import largest_lyapunov
-from ..config import HerringboneConfig, with_values
+from ..analysis.classify import contact_regime
+from ..analysis.pipeline import (Collector, PipelineSettings, ROLLING_FAMILIES, bearing_names, dynamic_outputs,
+                                 evaluate_batch, helix_names, mesh_observables, static_start)
+from ..config.run import as_run_config
 from ..errors import ConfigError
-from ..integrate.fixed_step import run_chunked
-from ..kernels import reference
-from ..model.assembly import build_model
-from ..model.nondim import nondimensionalise
-from ..systems.gear import gear_batch
-from ..systems.statics import static_equilibrium
 
-__all__ = ["MapSettings", "evaluate_points", "REGIME_CODES", "CONTACT_CODES", "OUTPUTS"]
+__all__ = ["MapSettings", "evaluate_points", "map_outputs", "REGIME_CODES", "CONTACT_CODES", "configs_on_grid"]
 
 #: Motion class codes stored in a map.
 REGIME_CODES = {"unresolved": 0, "periodic": 1, "quasi-periodic": 2, "chaotic": 3}
 #: Contact regime codes stored in a map.
 CONTACT_CODES = {"?": -1, "no separation": 0, "single-sided impacts": 1, "back-side impacts": 2}
-#: Output name -> (trailing shape, dtype, long name, units).
-OUTPUTS = {
-    "period": ((), "int16", "period of the stroboscopic map (0: not periodic)", "1"),
-    "regime": ((), "int8", "motion class: 0 unresolved, 1 periodic, 2 quasi-periodic, 3 chaotic", "1"),
-    "lyapunov": ((), "float64", "largest Lyapunov exponent per excitation period", "1/period"),
-    "lyapunov_error": ((), "float64", "standard error of the exponent", "1/period"),
-    "contact": ((2,), "int8", "contact regime per line: 0 no separation, 1 single-sided, 2 back-side impacts", "1"),
-    "rms_mesh_force": ((2,), "float64", "RMS of the dynamic mesh force per line", "N"),
-    "mean_mesh_force": ((2,), "float64", "mean mesh force per line", "N"),
-    "rms_bearing_force": ((4,), "float64", "RMS of the dynamic bearing force magnitude (A1, A2, B1, B2)", "N"),
-    "diverged": ((), "int8", "1 where the integration diverged", "1"),
-}
+
+
+def map_outputs(n_helix: int, n_bearing: int) -> dict:
+    """Output name -> (trailing shape, dtype, long name, units) of a map of a train with ``n_helix`` helices
+    and ``n_bearing`` rolling bearings (trailing dimension ``helix`` or ``bearing``)."""
+    return {
+        "period": ((), "int16", "period of the stroboscopic map (0: not periodic)", "1"),
+        "regime": ((), "int8", "motion class: 0 unresolved, 1 periodic, 2 quasi-periodic, 3 chaotic", "1"),
+        "lyapunov": ((), "float64", "largest Lyapunov exponent per excitation period", "1/period"),
+        "lyapunov_error": ((), "float64", "standard error of the exponent", "1/period"),
+        "contact": ((n_helix,), "int8", "contact regime per helix: 0 no separation, 1 single-sided, "
+                                        "2 back-side impacts", "1"),
+        "rms_mesh_force": ((n_helix,), "float64", "RMS of the dynamic mesh force per helix", "N"),
+        "mean_mesh_force": ((n_helix,), "float64", "mean mesh force per helix", "N"),
+        "rms_bearing_force": ((n_bearing,), "float64", "RMS of the dynamic bearing force magnitude per bearing", "N"),
+        "diverged": ((), "int8", "1 where the integration diverged", "1"),
+    }
 
 
 @dataclass(frozen=True)
@@ -85,61 +86,68 @@ _SETTING_BOUNDS = (
 )
 
 
-class _Reducer:
-    """Poincaré samples, extremes of delta and force statistics of every point, streamed."""
+class _Forces:
+    """Sums and sums of squares of the mesh force of every helix and the bearing force magnitudes, streamed."""
 
-    def __init__(self, batch, samples_per_period):
-        self.batch, self.spp = batch, samples_per_period
+    def __init__(self, batch):
+        self.batch = batch
+        spec = batch.specs[0]
         P = batch.size
-        self.strobe: list = []
-        self.dmin = np.full((2, P), np.inf)
-        self.dmax = np.full((2, P), -np.inf)
+        self.fm = np.zeros((2, len(helix_names(spec)), P))  # (sum, sumsq), helix, point
+        self.fb = np.zeros((2, len(bearing_names(spec)), P))
         self.n = 0
-        self.fm = np.zeros((2, 2, P))  # (sum, sumsq), line, point
-        self.fb = np.zeros((2, 4, P))
 
     def __call__(self, psi, Y):
-        obs = self.batch.observe(psi, Y)
-        self.strobe.append(np.stack([obs[k][self.spp - 1::self.spp] for k in ("delta1", "ddelta1", "delta2", "ddelta2")],
-                                    axis=-1))  # (n_strobe, P, 4)
-        for i, k in enumerate(("delta1", "delta2")):
-            self.dmin[i] = np.minimum(self.dmin[i], obs[k].min(axis=0))
-            self.dmax[i] = np.maximum(self.dmax[i], obs[k].max(axis=0))
-        for p, m in enumerate(self.batch.points):
-            y = Y[:, :, p].T
-            f = reference.mesh_forces(m, psi, y)  # (2, n)
-            b = np.hypot(*np.moveaxis(reference.bearing_forces(m, psi, y), 1, 0))  # (4, n)
+        for p, spec in enumerate(self.batch.specs):
+            n = spec.n_dof
+            q, v = np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T)
+            out = dynamic_outputs(spec, psi, q, v)
+            f = out["helical_mesh"]["mesh_force"]  # (n_helix, N)
             self.fm[0, :, p] += f.sum(axis=1)
             self.fm[1, :, p] += (f * f).sum(axis=1)
-            self.fb[0, :, p] += b.sum(axis=1)
-            self.fb[1, :, p] += (b * b).sum(axis=1)
+            brg = [out[fam]["bearing_force"] for fam in ROLLING_FAMILIES if fam in out]
+            if brg:
+                b = np.hypot(*np.moveaxis(np.concatenate(brg, axis=0), 1, 0))  # (n_bearing, N)
+                self.fb[0, :, p] += b.sum(axis=1)
+                self.fb[1, :, p] += (b * b).sum(axis=1)
         self.n += len(psi)
 
+    def mean_rms(self, which: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
+        mean = which[0, :, p] / self.n
+        return mean, np.sqrt(np.maximum(which[1, :, p] / self.n - mean**2, 0.0))
 
-def evaluate_points(configs: list[HerringboneConfig], settings: MapSettings,
-                    guess: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """Regime indicators of every configuration (see :data:`OUTPUTS`), arrays with leading length len(configs).
 
-    ``guess`` (24,), the static equilibrium of a reference configuration, starts every point's
-    static solve (the same guess for all points keeps results independent of chunking).
+def evaluate_points(configs: list, settings: MapSettings, guess: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Regime indicators of every configuration (see :func:`map_outputs`), arrays with leading length len(configs).
+
+    Parameters
+    ----------
+    configs : list of RunConfig (or HerringboneConfig, TrainConfig)
+        Points of one train (they share the phase structure of the excitation).
+    settings : MapSettings
+    guess : ndarray (n_dof,), optional
+        The static equilibrium of a reference configuration: it starts every point's static
+        solve (the same guess for all points keeps results independent of chunking).
     """
-    k = len(configs)
-    dms = [nondimensionalise(build_model(c)) for c in configs]
-    batch = gear_batch(dms)
-    y = np.ascontiguousarray(np.stack([static_equilibrium(m, q0=guess).state for m in dms], axis=1))
-    spp = settings.steps_per_period
-    red = _Reducer(batch, settings.samples_per_period)
-    st = run_chunked(batch, y, steps_per_period=spp, transient_periods=settings.transient_periods,
-                     recorded_periods=settings.recorded_periods, record_every=spp // settings.samples_per_period,
-                     on_records=red)
-    if st.interrupted:
+    from ..systems.train_batch import train_batch
+
+    specs = [as_run_config(c).spec() for c in configs]
+    k = len(specs)
+    batch = train_batch(specs)
+    helices = helix_names(specs[0])
+    forces = _Forces(batch)
+    col = Collector(lambda psi, Y: mesh_observables(batch, psi, Y), settings.samples_per_period, extra=forces)
+    pipe = PipelineSettings(settings.steps_per_period, settings.transient_periods, settings.recorded_periods,
+                            settings.samples_per_period, settings.lyapunov_periods)
+    run = evaluate_batch(batch, static_start(specs, guess), pipe, col, lyapunov="all")
+    if run.interrupted:
         raise KeyboardInterrupt
-    lyap = largest_lyapunov(batch, y, steps_per_period=spp, periods=settings.lyapunov_periods)
-    strobe = np.concatenate(red.strobe, axis=0)  # (n, P, 4)
-    scale = np.array([m.k_ref * m.length for m in dms])
-    out = {name: np.zeros((k,) + shape, dtype=dtype) for name, (shape, dtype, _, _) in OUTPUTS.items()}
-    for p in range(k):
-        bad = st.diverged_at[p] >= 0 or not lyap.success[p] or not np.all(np.isfinite(strobe[:, p]))
+    poincare, stats = col.poincare(), col.stats()
+    outputs = map_outputs(len(helices), len(bearing_names(specs[0])))
+    out = {name: np.zeros((k,) + shape, dtype=dtype) for name, (shape, dtype, _, _) in outputs.items()}
+    for p, spec in enumerate(specs):
+        finite = bool(poincare) and all(np.all(np.isfinite(v[p])) for v in poincare.values())
+        bad = run.diverged[p] or not run.lyapunov_ok[p] or not finite
         out["diverged"][p] = int(bad)
         if bad:
             out["period"][p] = 0
@@ -149,28 +157,27 @@ def evaluate_points(configs: list[HerringboneConfig], settings: MapSettings,
             for name in ("rms_mesh_force", "mean_mesh_force", "rms_bearing_force"):
                 out[name][p] = np.nan
             continue
-        span = float((red.dmax[:, p] - red.dmin[:, p]).max())  # size of the attractor in delta
-        lam, err = float(lyap.per_period[p]), float(lyap.error[p] * batch.period[p])
-        motion = classify_motion(strobe[:, p], lyapunov=lam, lyapunov_error=err, atol=1e-4 * span + 1e-12)
+        motion = run.motion[p]
         out["period"][p] = motion.period or 0
         out["regime"][p] = REGIME_CODES[motion.kind]
-        out["lyapunov"][p], out["lyapunov_error"][p] = lam, err
-        for i in range(2):
-            label = str(np.asarray(contact_regime(red.dmin[i, p], red.dmax[i, p], dms[p].mesh_b[i])))
+        out["lyapunov"][p], out["lyapunov_error"][p] = run.lyapunov[p], run.lyapunov_error[p]
+        b = spec.families["helical_mesh"].per_point["b"]
+        for i, h in enumerate(helices):
+            label = str(np.asarray(contact_regime(stats[f"delta.{h}"]["min"][p], stats[f"delta.{h}"]["max"][p], b[i])))
             out["contact"][p, i] = CONTACT_CODES[label]
-        mean_f = red.fm[0, :, p] / red.n
-        out["mean_mesh_force"][p] = mean_f * scale[p]
-        out["rms_mesh_force"][p] = np.sqrt(np.maximum(red.fm[1, :, p] / red.n - mean_f**2, 0.0)) * scale[p]
-        mean_b = red.fb[0, :, p] / red.n
-        out["rms_bearing_force"][p] = np.sqrt(np.maximum(red.fb[1, :, p] / red.n - mean_b**2, 0.0)) * scale[p]
+        scale = spec.scales.force
+        mean_f, rms_f = forces.mean_rms(forces.fm, p)
+        out["mean_mesh_force"][p], out["rms_mesh_force"][p] = mean_f * scale, rms_f * scale
+        out["rms_bearing_force"][p] = forces.mean_rms(forces.fb, p)[1] * scale
     return out
 
 
-def configs_on_grid(config: HerringboneConfig, x_paths, y_paths, xy: np.ndarray) -> list[HerringboneConfig]:
-    """One configuration per (x, y) pair (rows of ``xy``), each path set to its value."""
+def configs_on_grid(config, x_paths, y_paths, xy: np.ndarray) -> list:
+    """One configuration (RunConfig) per (x, y) pair (rows of ``xy``), each path set to its value."""
+    run = as_run_config(config)
     out = []
     for xv, yv in np.asarray(xy, dtype=float):
         values = {p: float(xv) for p in x_paths}
         values.update({p: float(yv) for p in y_paths})
-        out.append(with_values(config, values))
+        out.append(run.with_values(values))
     return out

@@ -34,12 +34,9 @@ from urllib.parse import urlsplit
 import numpy as np
 
 from .. import __version__
-from ..config import HerringboneConfig, config_to_toml, parse_config, with_values
+from ..config.run import RunConfig, as_run_config
 from ..errors import ConfigError, HerringboneError, OutputError
-from ..model.assembly import build_model
-from ..model.nondim import nondimensionalise
 from ..results.parameters import StudyParameter, resolve_parameter
-from ..systems.statics import static_equilibrium
 from .evaluate import MapSettings, configs_on_grid, evaluate_points
 from .store import MapStore, MapStoreError, block_points
 
@@ -65,6 +62,10 @@ HANDSHAKE_TIMEOUT = 15.0
 class MapSpec:
     """A map: the configuration, two parameters with their ranges and counts, settings, chunking.
 
+    ``config`` is a RunConfig, or anything :func:`~herringbone.config.run.as_run_config` accepts
+    (a HerringboneConfig, a TrainConfig), stored as a RunConfig. Parameters are short names or
+    paths of that configuration (:func:`~herringbone.results.parameters.resolve_parameter`).
+
     Raises
     ------
     ConfigError
@@ -73,7 +74,7 @@ class MapSpec:
         chunk outside [1, :data:`MAX_CHUNK`]; each problem names the command-line option.
     """
 
-    config: HerringboneConfig
+    config: RunConfig
     x_param: str
     x_range: tuple[float, float]
     nx: int
@@ -84,12 +85,13 @@ class MapSpec:
     chunk: int = 64
 
     def __post_init__(self):
+        object.__setattr__(self, "config", as_run_config(self.config))
         problems = []
         params = {}
         for axis in ("x", "y"):
             option, name = f"--{axis}", getattr(self, f"{axis}_param")
             try:
-                params[axis] = resolve_parameter(name)
+                params[axis] = resolve_parameter(name, self.config)
             except ConfigError as e:
                 problems += [p.replace("--param", option, 1) for p in e.problems]
             problems += _axis_problems(option, name, getattr(self, f"{axis}_range"), getattr(self, f"n{axis}"))
@@ -110,7 +112,7 @@ class MapSpec:
             raise ConfigError(problems, "map")
 
     def parameters(self) -> tuple[StudyParameter, StudyParameter]:
-        return resolve_parameter(self.x_param), resolve_parameter(self.y_param)
+        return resolve_parameter(self.x_param, self.config), resolve_parameter(self.y_param, self.config)
 
     def check_values(self) -> None:
         """Validate the configuration at the four corners of the grid (every parameter is checked on its range).
@@ -126,7 +128,7 @@ class MapSpec:
             for yv in self.y_range:
                 values = {p: float(xv) for p in xp.paths} | {p: float(yv) for p in yp.paths}
                 try:
-                    with_values(self.config, values)
+                    self.config.with_values(values)
                 except ConfigError as e:
                     at = f"--x {self.x_param}={xv:g}, --y {self.y_param}={yv:g}"
                     problems += [f"{at}: {p}" for p in e.problems if f"{at}: {p}" not in problems]
@@ -134,11 +136,24 @@ class MapSpec:
             raise ConfigError(problems, "map range")
 
     def to_dict(self) -> dict:
-        """Plain data: what the store's fingerprint is made of (and what a worker needs)."""
+        """Plain data: what the store's fingerprint is made of (and what a worker needs).
+
+        Besides the configuration (``config_toml``, ``config_format`` "flat" or "train"), grid,
+        settings and chunking: the axes' configuration paths, labels and units (``axes``), and the
+        element names of the outputs' trailing dimensions (``helices``, ``bearings``).
+        """
+        from ..analysis.pipeline import bearing_names, helix_names
+
+        xp, yp = self.parameters()
+        spec = self.config.spec()
         return {
-            "herringbone": __version__, "config_toml": config_to_toml(self.config, comments=False),
+            "herringbone": __version__, "config_toml": self.config.to_toml(comments=False),
+            "config_format": "flat" if self.config.flat is not None else "train",
             "x_param": self.x_param, "x_range": [float(v) for v in self.x_range], "nx": int(self.nx),
             "y_param": self.y_param, "y_range": [float(v) for v in self.y_range], "ny": int(self.ny),
+            "axes": {axis: {"parameter": par.name, "paths": list(par.paths), "label": par.label, "unit": par.unit}
+                     for axis, par in (("x", xp), ("y", yp))},
+            "helices": list(helix_names(spec)), "bearings": list(bearing_names(spec)),
             "settings": self.settings.to_dict(), "chunk": int(self.chunk),
         }
 
@@ -217,21 +232,34 @@ def figure_dir(output: str | Path) -> Path:
 
 def compute_chunk(spec: dict, chunk_id: int, threads: int | None = None) -> tuple[int, dict]:
     """Evaluate one block of a map (runs on a worker; everything it needs is in ``spec``)."""
-    import tomllib
-
     if threads:
         import numba
 
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    config = parse_config(tomllib.loads(spec["config_toml"]))
+    from ..systems.train_statics import static_equilibrium
+
+    config = _config_of(spec)
     xs = np.linspace(*spec["x_range"], spec["nx"])
     ys = np.linspace(*spec["y_range"], spec["ny"])
     idx = block_points(spec["nx"], spec["ny"], spec["chunk"], chunk_id)
     xy = np.stack([xs[idx % spec["nx"]], ys[idx // spec["nx"]]], axis=1)
-    xp, yp = resolve_parameter(spec["x_param"]), resolve_parameter(spec["y_param"])
-    configs = configs_on_grid(config, xp.paths, yp.paths, xy)
-    guess = static_equilibrium(nondimensionalise(build_model(config))).q  # the base point's, for every point
+    configs = configs_on_grid(config, spec["axes"]["x"]["paths"], spec["axes"]["y"]["paths"], xy)
+    guess = static_equilibrium(config.spec()).q  # the base point's, for every point
     return chunk_id, evaluate_points(configs, MapSettings(**spec["settings"]), guess=guess)
+
+
+def _config_of(spec: dict) -> RunConfig:
+    """The RunConfig of a map specification (its TOML text, in its format)."""
+    import tomllib
+
+    data = tomllib.loads(spec["config_toml"])
+    if spec["config_format"] == "train":
+        from ..config.train import parse_train
+
+        return RunConfig(parse_train(data, "map specification"))
+    from ..config import parse_config
+
+    return RunConfig.from_flat(parse_config(data))
 
 
 @dataclass(frozen=True)

@@ -4,8 +4,10 @@ Layout (Zarr format 3, see ``docs/distributed.md``)::
 
     map.zarr/
       zarr.json               group: format, fingerprint, spec, code tables (+ consolidated metadata)
-      x, y, line, bearing     coordinates (x and y carry the parameter's name and unit)
-      period, regime, ...     outputs, shape (ny, nx) or (ny, nx, 2|4), dimension names y, x, line|bearing
+      x, y, helix, bearing    coordinates (x and y carry the parameter's name and unit; helix and bearing
+                              the element names of the train)
+      period, regime, ...     outputs, shape (ny, nx), (ny, nx, n_helix) or (ny, nx, n_bearing), dimension
+                              names y, x and helix or bearing (see evaluate.map_outputs)
       _status/done            (nby, nbx) bool: one flag per work block, set last
       _status/checksum        (nby, nbx, n_outputs, 32) uint8: SHA-256 of each output's block
 
@@ -38,17 +40,16 @@ import xarray as xr
 import zarr
 
 from ..errors import HerringboneError
-from ..results.parameters import resolve_parameter
-from .evaluate import CONTACT_CODES, OUTPUTS, REGIME_CODES
+from .evaluate import CONTACT_CODES, REGIME_CODES, map_outputs
 
 __all__ = ["MapStoreError", "MapStore", "fingerprint", "block_shape", "block_slices", "block_points", "FORMAT"]
 
 log = logging.getLogger(__name__)
 
-FORMAT = "herringbone-map/2"
-BEARINGS = ("A1", "A2", "B1", "B2")
-_TRAILING_DIMS = {(): (), (2,): ("line",), (4,): ("bearing",)}
+FORMAT = "herringbone-map/3"
 _STATUS = "_status"
+#: Outputs with a trailing dimension of helices.
+_PER_HELIX = ("contact", "rms_mesh_force", "mean_mesh_force")
 
 
 class MapStoreError(HerringboneError):
@@ -103,6 +104,9 @@ class MapStore:
         self.block = block_shape(self.nx, self.ny, int(spec["chunk"]))
         self.nby, self.nbx = -(-self.ny // self.block[0]), -(-self.nx // self.block[1])
         self.n_chunks = self.nby * self.nbx
+        self.helices, self.bearings = list(spec["helices"]), list(spec["bearings"])
+        #: Output name -> (trailing shape, dtype, long name, units), for this train's elements.
+        self.outputs = map_outputs(len(self.helices), len(self.bearings))
         #: Finished blocks found damaged by the last :meth:`pending` (recomputed by the run).
         self.repaired: list[int] = []
 
@@ -173,28 +177,33 @@ class MapStore:
         store = cls(path, group, spec)
         cy, cx = store.block
         for axis, n in (("x", store.nx), ("y", store.ny)):
-            param = resolve_parameter(spec[f"{axis}_param"])
+            param = spec["axes"][axis]
             arr = group.create_array(axis, shape=(n,), chunks=(n,), dtype="float64", dimension_names=(axis,))
             lo, hi = spec[f"{axis}_range"]
             arr[:] = np.linspace(lo, hi, n)
-            arr.attrs.update({"long_name": param.label, "units": param.unit or "1", "parameter": param.name,
-                              "config_paths": ", ".join(param.paths)})
-        group.create_array("line", shape=(2,), chunks=(2,), dtype="int8", dimension_names=("line",))[:] = [1, 2]
-        group.create_array("bearing", shape=(4,), chunks=(4,), dtype=str,
-                           dimension_names=("bearing",))[:] = np.array(BEARINGS, dtype=object)
-        for name, (shape, dtype, long_name, units) in OUTPUTS.items():
+            arr.attrs.update({"long_name": param["label"], "units": param["unit"] or "1",
+                              "parameter": param["parameter"], "config_paths": ", ".join(param["paths"])})
+        for dim, names in (("helix", store.helices), ("bearing", store.bearings)):
+            arr = group.create_array(dim, shape=(len(names),), chunks=(max(len(names), 1),), dtype=str,
+                                     dimension_names=(dim,))
+            if names:
+                arr[:] = np.array(names, dtype=object)
+            arr.attrs.update({"long_name": f"{dim} (element name)"})
+        for name, (shape, dtype, long_name, units) in store.outputs.items():
             fill = -1 if np.dtype(dtype).kind == "i" else np.nan
+            trailing = () if not shape else (("helix",) if name in _PER_HELIX else ("bearing",))
             arr = group.create_array(name, shape=(store.ny, store.nx) + shape, chunks=(cy, cx) + shape, dtype=dtype,
-                                     fill_value=fill, dimension_names=("y", "x") + _TRAILING_DIMS[shape])
+                                     fill_value=fill, dimension_names=("y", "x") + trailing)
             arr.attrs.update({"long_name": long_name, "units": units})
         status = group.create_group(_STATUS)
         status.create_array("done", shape=(store.nby, store.nbx), chunks=(1, 1), dtype="bool", fill_value=False)
-        status.create_array("checksum", shape=(store.nby, store.nbx, len(OUTPUTS), 32), chunks=(1, 1, len(OUTPUTS), 32),
+        n_out = len(store.outputs)
+        status.create_array("checksum", shape=(store.nby, store.nbx, n_out, 32), chunks=(1, 1, n_out, 32),
                             dtype="uint8", fill_value=0)
         group.attrs.update({"format": FORMAT, "fingerprint": fingerprint(spec), "spec": spec,
                             "title": f"herringbone regime map: {spec['x_param']} x {spec['y_param']}",
                             "regime_codes": json.dumps(REGIME_CODES), "contact_codes": json.dumps(CONTACT_CODES),
-                            "checksum_outputs": list(OUTPUTS)})
+                            "checksum_outputs": list(store.outputs)})
         with warnings.catch_warnings():  # consolidated metadata is not yet in the Zarr 3 spec; xarray uses it
             warnings.simplefilter("ignore")
             zarr.consolidate_metadata(str(path))
@@ -206,11 +215,11 @@ class MapStore:
         except Exception as err:  # noqa: BLE001
             raise MapStoreError(f"'{self.path}' is damaged: cannot list its arrays ({err}); remove it to start over"
                                 ) from None
-        missing = sorted(set(OUTPUTS) - names) + sorted(f"{_STATUS}/{n}" for n in {"done", "checksum"} - status)
+        missing = sorted(set(self.outputs) - names) + sorted(f"{_STATUS}/{n}" for n in {"done", "checksum"} - status)
         if missing:
             raise MapStoreError(f"'{self.path}' is damaged: arrays missing ({', '.join(missing)}); "
                                 "remove it to start over")
-        for name, (shape, _, _, _) in OUTPUTS.items():
+        for name, (shape, _, _, _) in self.outputs.items():
             if self.group[name].shape != (self.ny, self.nx) + shape:
                 raise MapStoreError(f"'{self.path}' is damaged: array '{name}' has shape {self.group[name].shape}")
         if self.group[f"{_STATUS}/done"].shape != (self.nby, self.nbx):
@@ -288,7 +297,7 @@ class MapStore:
         for c, why in bad.items():
             damaged.setdefault(c, []).append("checksums " + why.split(": ", 1)[1])
         data = {}
-        for k, (name, (shape, dtype, _, _)) in enumerate(OUTPUTS.items()):
+        for k, (name, (shape, dtype, _, _)) in enumerate(self.outputs.items()):
             fill = -1 if np.dtype(dtype).kind == "i" else np.nan
             full = np.full((self.ny, self.nx) + shape, fill, dtype=dtype)
             values, bad = self._read_blocks(name, finished)
@@ -315,9 +324,9 @@ class MapStore:
         checksums, then mark it done."""
         sy, sx = self.block_slices(chunk_id)
         by, bx = divmod(int(chunk_id), self.nbx)
-        sums = np.zeros((len(OUTPUTS), 32), dtype=np.uint8)
+        sums = np.zeros((len(self.outputs), 32), dtype=np.uint8)
         self.group[f"{_STATUS}/done"][by, bx] = False  # a block being rewritten is not finished
-        for k, (name, (shape, dtype, _, _)) in enumerate(OUTPUTS.items()):
+        for k, (name, (shape, dtype, _, _)) in enumerate(self.outputs.items()):
             v = np.asarray(results[name], dtype=dtype).reshape((sy.stop - sy.start, sx.stop - sx.start) + shape)
             self.group[name][sy, sx] = v
             sums[k] = np.frombuffer(_digest(v, dtype), dtype=np.uint8)
@@ -326,7 +335,7 @@ class MapStore:
 
     # ------------------------------------------------------------ read
     def to_dataset(self) -> xr.Dataset:
-        """The map as a labelled dataset with dims (y, x) (and line, bearing), verified.
+        """The map as a labelled dataset with dims (y, x) (and helix, bearing: the element names), verified.
 
         Points of unfinished blocks hold the fill value (NaN, or -1 for integer outputs).
 
@@ -343,14 +352,15 @@ class MapStore:
             raise MapStoreError(f"'{self.path}' is damaged: {len(damaged)} finished chunk(s) fail verification "
                                 f"({listed}{more}); run the same map command again to recompute them")
         variables = {}
-        for name in OUTPUTS:
+        for name in self.outputs:
             arr = self.group[name]
             variables[name] = (tuple(arr.metadata.dimension_names), data[name], dict(arr.attrs))
         coords = {}
-        for name in ("x", "y", "line", "bearing"):
+        for name in ("x", "y", "helix", "bearing"):
             arr = self.group[name]
             coords[name] = (tuple(arr.metadata.dimension_names), np.asarray(arr[:]), dict(arr.attrs))
-        coords["bearing"] = ("bearing", np.array(BEARINGS), coords["bearing"][2])
+        coords["helix"] = ("helix", np.array(self.helices, dtype=str), coords["helix"][2])
+        coords["bearing"] = ("bearing", np.array(self.bearings, dtype=str), coords["bearing"][2])
         attrs = dict(self.group.attrs)
         attrs = {"title": attrs.get("title", ""), "spec": json.dumps(self.spec), "fingerprint": attrs["fingerprint"],
                  "format": FORMAT, "chunks_done": int(done.sum()), "chunks_total": int(done.size),

@@ -64,6 +64,9 @@ class RunSize:
         What to change to make the run smaller, for the refusal message.
     parallel : int
         Processes sharing the work, each at the rate (a map's local workers, at most the cores).
+    scale : float
+        Cost of one point-step relative to the paper's 48-state train (n_state/48): the rates are
+        kept for that train, so a larger train takes proportionally longer per step.
     """
 
     kind: str
@@ -72,10 +75,16 @@ class RunSize:
     detail: str
     reduce: str
     parallel: int = 1
+    scale: float = 1.0
+
+    @property
+    def work(self) -> float:
+        """Point-steps in units of the 48-state train's (what :func:`record_rate` is given)."""
+        return self.point_steps * self.scale
 
     def seconds(self, rate: float | None = None) -> float:
         """Estimated wall time [s] at ``rate`` point-steps/s per process (default: :func:`step_rate`)."""
-        return self.point_steps / ((rate or step_rate(self.kind)) * max(1, self.parallel))
+        return self.work / ((rate or step_rate(self.kind)) * max(1, self.parallel))
 
     def describe(self) -> str:
         """One line: the work, the estimated time and the memory."""
@@ -266,34 +275,44 @@ def check_memory(needed_bytes: float, what: str, reduce: str) -> None:
             f"{format_bytes(avail)} are available; {reduce}.", int(needed_bytes), avail)
 
 
-def simulation_size(*, points: int, steps_per_period: int, transient_periods: int, recorded_periods: int,
-                    record_every: int, reduce: str | None = None, method: str = "rk4") -> RunSize:
-    """Size of :func:`herringbone.results.simulation.simulate` (or :func:`integrate_rk4` of the gear model).
+def _record_bytes(n_state: int, n_helices: int, n_bearings: int) -> int:
+    """Bytes per recorded sample of a train (see :data:`SIMULATION_BYTES_PER_RECORD` for the paper's 48 states)."""
+    values = n_state + 7 * n_helices + 2 * n_bearings + 2
+    return 8 * (3 * n_state + 2 * values)
 
-    ``method = "dop853"`` counts the same point-steps at the (much lower) rate of the adaptive solver.
+
+def simulation_size(*, points: int, steps_per_period: int, transient_periods: int, recorded_periods: int,
+                    record_every: int, reduce: str | None = None, method: str = "rk4", n_state: int = 48,
+                    n_helices: int = 2, n_bearings: int = 4) -> RunSize:
+    """Size of :func:`herringbone.results.simulation.simulate` (or :func:`integrate_rk4` of a train).
+
+    ``method = "dop853"`` counts the same point-steps at the (much lower) rate of the adaptive solver;
+    ``n_state``, ``n_helices``, ``n_bearings`` describe the train (default: the paper's).
     """
     records = recorded_periods * (steps_per_period // record_every)
     periods = transient_periods + recorded_periods
     return RunSize(
         kind="dop853" if method == "dop853" else "single" if points == 1 else "batch",
         point_steps=points * periods * steps_per_period,
-        memory_bytes=records * points * SIMULATION_BYTES_PER_RECORD,
+        memory_bytes=records * points * _record_bytes(n_state, n_helices, n_bearings),
+        scale=n_state / 48.0,
         detail=(f"{points} point(s) x {periods} periods x {steps_per_period} steps; "
-                f"{records} recorded samples of 48 states"),
+                f"{records} recorded samples of {n_state} states"),
         reduce=reduce or ("record fewer periods (recorded_periods) or record less often (a larger record_every, "
                           "which must divide steps_per_period)"),
     )
 
 
 def response_size(*, points: int, steps_per_period: int, transient_periods: int, recorded_periods: int,
-                  samples_per_period: int, lyapunov_periods: int, reduce: str) -> RunSize:
+                  samples_per_period: int, lyapunov_periods: int, reduce: str, n_state: int = 48,
+                  n_helices: int = 2) -> RunSize:
     """Size of :func:`herringbone.results.response.response_batch` (Lyapunov counted for every point)."""
     records = recorded_periods * samples_per_period
     periods = transient_periods + recorded_periods
-    # trajectory buffer (48 states) and the four observables (each twice while the dataset is built)
-    memory = points * records * 8 * (48 + 8) + points * 2 * 160 * 60 * samples_per_period * 8
+    # trajectory buffer (n_state states) and two observables per helix (each twice while the dataset is built)
+    memory = points * records * 8 * (n_state + 4 * n_helices) + points * 2 * 160 * 60 * samples_per_period * 8
     return RunSize(
-        kind="single" if points == 1 else "batch",
+        kind="single" if points == 1 else "batch", scale=n_state / 48.0,
         point_steps=points * (periods + 2 * lyapunov_periods) * steps_per_period,
         memory_bytes=memory,
         detail=(f"{points} point(s) x ({periods} periods + 2 x {lyapunov_periods} Lyapunov periods) x "
@@ -304,13 +323,13 @@ def response_size(*, points: int, steps_per_period: int, transient_periods: int,
 
 def bifurcation_size(*, points: int, directions: int, steps_per_period: int, transient_periods: int,
                      recorded_periods: int, lyapunov_periods: int, observables: int = 4, spectrum_bins: int = 512,
-                     reduce: str) -> RunSize:
+                     reduce: str, n_state: int = 48) -> RunSize:
     """Size of :func:`herringbone.results.bifurcation.bifurcation` (Lyapunov counted for every point)."""
     per_value = directions * (transient_periods + recorded_periods + 2 * lyapunov_periods)
     # Poincaré samples and statistics of each observable, the spectra, each held twice while stacked
     memory = 2 * 8 * points * directions * (observables * (recorded_periods + 4) + 2 * spectrum_bins + 4)
     return RunSize(
-        kind="batch",
+        kind="batch", scale=n_state / 48.0,
         point_steps=points * per_value * steps_per_period,
         memory_bytes=memory,
         detail=(f"{points} values x {directions} direction(s) x ({transient_periods} + {recorded_periods} periods"
@@ -328,7 +347,7 @@ MAP_BYTES_PER_POINT = 2 * 16 * 8
 
 
 def map_size(*, points: int, chunk: int, steps_per_period: int, transient_periods: int, recorded_periods: int,
-             lyapunov_periods: int, samples_per_period: int, reduce: str) -> RunSize:
+             lyapunov_periods: int, samples_per_period: int, reduce: str, n_state: int = 48) -> RunSize:
     """Size of a regime map (:func:`herringbone.distributed.map.run_map`), Lyapunov counted for every point.
 
     The work is points x (transient + recorded + 2 x Lyapunov periods: the two-trajectory
@@ -342,9 +361,9 @@ def map_size(*, points: int, chunk: int, steps_per_period: int, transient_period
     """
     periods = transient_periods + recorded_periods + 2 * lyapunov_periods
     n = min(chunk, points)
-    worker = n * 8 * (2 * 4 * recorded_periods + 48 * samples_per_period + 3 * 48)
+    worker = n * 8 * (2 * 4 * recorded_periods + n_state * samples_per_period + 3 * n_state)
     return RunSize(
-        kind="batch",
+        kind="batch", scale=n_state / 48.0,
         point_steps=points * periods * steps_per_period,
         memory_bytes=max(worker, points * MAP_BYTES_PER_POINT),
         detail=(f"{points} points x ({transient_periods} + {recorded_periods} periods + 2 x {lyapunov_periods} "

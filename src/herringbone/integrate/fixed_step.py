@@ -1,4 +1,4 @@
-"""Fixed-step RK4 integration of a :class:`~herringbone.systems.gear.GearBatch`, and the DOP853 cross-check.
+"""Fixed-step RK4 integration of a :class:`~herringbone.systems.base.System`, and the DOP853 cross-check.
 
 The compiled kernel runs the whole step loop; this module only cuts a run into chunks
 of excitation periods, so that a progress callback can be called and Ctrl-C honoured
@@ -21,10 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kernels import reference
 from .budget import check_memory
 from ..systems.base import System
-from ..systems.gear import GearBatch
 
 __all__ = ["Trajectory", "RunStatus", "run_chunked", "integrate_rk4", "integrate_dop853", "ProgressCallback"]
 
@@ -45,8 +43,8 @@ class Trajectory:
     ----------
     psi : ndarray (n_records,)
         Excitation phase psi = omega_e tau of each record (shared by all points).
-    y : ndarray (n_records, 48, P)
-        Dimensionless states.
+    y : ndarray (n_records, n_state, P)
+        States (dimensionless for a gear train: the system's own units).
     diverged_at : ndarray (P,) int
         Global step at which each point diverged (-1: never).
     steps_per_period : int
@@ -242,7 +240,7 @@ def integrate_rk4(
     Parameters
     ----------
     batch : System
-        A :class:`~herringbone.systems.gear.GearBatch`, an
+        A :class:`~herringbone.systems.train_batch.TrainBatch`, an
         :class:`~herringbone.systems.ode.ODESystem`, or any other System.
     y0 : ndarray (n_state,) or (n_state, P)
         Initial state(s).
@@ -299,7 +297,7 @@ def integrate_rk4(
 
 
 def integrate_dop853(
-    batch: GearBatch,
+    batch: System,
     y0: np.ndarray,
     *,
     steps_per_period: int,
@@ -311,35 +309,50 @@ def integrate_dop853(
     atol: float = 1e-9,
     progress: ProgressCallback | None = None,
 ) -> Trajectory:
-    """Adaptive DOP853 (scipy) with the NumPy reference right-hand side, recording at the RK4 record times.
+    """Adaptive DOP853 (scipy) on the system's compiled right-hand side, recording at the RK4 record times.
 
-    A cross-check of the fixed-step kernel: same output layout as :func:`integrate_rk4`.
-    Slow (a Python right-hand side); meant for single points and short runs. The solver is
-    stepped here as :func:`scipy.integrate.solve_ivp` steps it (the same steps, the same
-    dense-output records), so that Ctrl-C is honoured between two steps: the run then
-    stops with the records of the excitation periods finished (``interrupted``,
-    ``periods_done``, ``records_done`` and ``final_state`` at that period's end), as
-    :func:`integrate_rk4` does.
+    A cross-check of the fixed-step kernel: same output layout as :func:`integrate_rk4`. Each
+    point is integrated alone (``batch.take([p])``) with ``batch.rhs_at`` (for a
+    :class:`~herringbone.systems.train_batch.TrainBatch` the compiled dy/dtau, the function the RK4
+    kernel steps), in the system's time unit ``t = psi period / (2 pi)``. Slow (one Python call
+    per evaluation); meant for single points and short runs. The solver is stepped here as
+    :func:`scipy.integrate.solve_ivp` steps it (the same steps, the same dense-output records),
+    so that Ctrl-C is honoured between two steps: the run then stops with the records of the
+    excitation periods finished (``interrupted``, ``periods_done``, ``records_done`` and
+    ``final_state`` at that period's end), as :func:`integrate_rk4` does.
+
+    Parameters
+    ----------
+    batch : System
+    y0 : ndarray (n_state,) or (n_state, P)
+    steps_per_period, record_every : int
+        Define the record times (those of :func:`integrate_rk4`); not the solver's steps.
+    rtol, atol : float
+        Tolerances of DOP853.
     """
-    P = batch.size
-    y0 = np.broadcast_to(np.asarray(y0, dtype=float).reshape(48, -1), (48, P))
+    _check_steps(steps_per_period, record_every, transient_periods, recorded_periods)
+    P, n = batch.size, batch.n_state
+    y0 = np.broadcast_to(np.asarray(y0, dtype=float).reshape(n, -1), (n, P))
     per_rec = steps_per_period // record_every
     n_rec = recorded_periods * per_rec
     psi = _record_phases(psi0, transient_periods, steps_per_period, record_every, n_rec)
-    out = np.full((n_rec, 48, P), np.nan)
-    final = np.full((48, P), np.nan)
+    out = np.full((n_rec, n, P), np.nan)
+    final = np.full((n, P), np.nan)
     diverged = np.full(P, -1, dtype=np.int64)
     messages = []
     total = transient_periods + recorded_periods
     done = total
     interrupted = False
+    periods = np.broadcast_to(np.asarray(batch.period, dtype=float), (P,))
     with _DeferredInterrupt() as sigint:
-        for p, m in enumerate(batch.points):
+        for p in range(P):
             def report(k, p=p):
                 if progress is not None:
                     progress(int(total * p / P + k / P), total)
 
-            run = _dop853_point(m, y0[:, p], psi0, total, psi, out[:, :, p], final[:, p], rtol, atol, sigint, report)
+            one = batch.take([p])
+            run = _dop853_point(one, float(periods[p]), y0[:, p], psi0, total, psi, out[:, :, p], final[:, p], rtol,
+                                atol, sigint, report)
             if run.failed is not None:
                 diverged[p] = int(run.failed * steps_per_period)
                 messages.append(f"point {p}: {run.message}")
@@ -367,33 +380,37 @@ class _PointRun:
     message: str
 
 
-def _dop853_point(m, y0, psi0, total, psi, out, final, rtol, atol, sigint, report) -> _PointRun:
-    """Step DOP853 over ``total`` periods of one point, filling ``out`` (records at ``psi``) and ``final``."""
+def _dop853_point(one: System, period, y0, psi0, total, psi, out, final, rtol, atol, sigint, report) -> _PointRun:
+    """Step DOP853 over ``total`` periods of the one-point system ``one``, filling ``out`` (records at ``psi``)
+    and ``final``; time in the system's unit, ``t = psi period / (2 pi)``."""
     from scipy.integrate import DOP853
 
-    period = 2.0 * np.pi / m.omega
-    tau0 = psi0 / m.omega
-    t_eval = psi / m.omega
-    solver = DOP853(lambda tau, y: reference.rhs(m, tau, y), tau0, np.array(y0), tau0 + period * total,
-                    rtol=rtol, atol=atol)
+    per_phase = period / (2.0 * np.pi)
+    t0 = psi0 * per_phase
+    t_eval = psi * per_phase
+
+    def f(t, y):
+        return one.rhs_at(t / per_phase, y.reshape(-1, 1))[:, 0]
+
+    solver = DOP853(f, t0, np.array(y0), t0 + period * total, rtol=rtol, atol=atol)
     i_eval = done = 0
     final[:] = y0
     try:
         while solver.status == "running" and not sigint.requested:
             solver.step()
             if solver.status == "failed":
-                return _PointRun(done, False, (solver.t - tau0) / period, solver.message)
+                return _PointRun(done, False, (solver.t - t0) / period, solver.message)
             sol = None
             i_new = np.searchsorted(t_eval, solver.t, side="right")
             if i_new > i_eval:
                 sol = solver.dense_output()
                 out[i_eval:i_new] = sol(t_eval[i_eval:i_new]).T
                 i_eval = i_new
-            reached = total if solver.status == "finished" else min(total, int((solver.t - tau0) / period))
+            reached = total if solver.status == "finished" else min(total, int((solver.t - t0) / period))
             if reached > done:
                 done = reached
                 sol = sol or solver.dense_output()
-                final[:] = solver.y if done == total else sol(tau0 + period * done)
+                final[:] = solver.y if done == total else sol(t0 + period * done)
                 report(done)
     except KeyboardInterrupt:
         pass

@@ -4,7 +4,7 @@ A user system is a ``numba.njit`` function ``f(t, y, p, dy)`` that writes dy/dt 
 state ``y`` (shape (n,)) with parameters ``p`` (shape (n_par,)) into ``dy``. The loop
 below integrates P parameter points in parallel (``prange`` over points), the whole
 step loop inside the compiled code, with the same recording and divergence contract as
-:func:`herringbone.kernels.gear_rk4.rk4_run`. Nothing from the package is imported.
+the train kernel (:mod:`herringbone.kernels.train_template`). Nothing from the package is imported.
 
 Numba compiles this loop once per user function (functions are first-class
 arguments); such specialisations cannot be cached on disk.

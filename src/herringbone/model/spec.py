@@ -148,6 +148,46 @@ class DynamicsSpec:
         """Family -> its named static outputs by element (see each family's ``observe``)."""
         return {n: FAMILIES[n].observe(b, q) for n, b in self.families.items()}
 
+    def dynamic_force(self, psi: np.ndarray, q: np.ndarray, v: np.ndarray, *, linear: bool = True,
+                      omega=None) -> np.ndarray:
+        """Restoring force of every element at phases ``psi`` (N,), positions ``q``, velocities ``v`` = dq/dtau
+        (n, N), shape (n, N); ``M q'' + dynamic_force = external_force`` is the equation of motion.
+
+        ``linear``: include K q + C v of the linear elements (False: the element families only, the
+        ``f_nl`` of a :class:`~herringbone.resonance.hb.SecondOrderSystem`). ``omega``: the
+        excitation frequency (default ``self.omega``; an (N,) array aligned with the samples is allowed).
+        """
+        w = self.omega if omega is None else omega
+        r = self.K @ q + self.C @ v if linear else np.zeros(np.shape(q))
+        for name, blk in self.families.items():
+            r = r + FAMILIES[name].force(blk, psi, q, v, w)
+        return r
+
+    def dynamic_jacobian(self, psi: np.ndarray, q: np.ndarray, v: np.ndarray, *, linear: bool = True,
+                         omega=None) -> tuple[np.ndarray, np.ndarray]:
+        """Derivatives ``(d/dq, d/dv)`` of :meth:`dynamic_force`, each (N, n, n) (``[j, i, l] = d f_i / d x_l``)."""
+        w = self.omega if omega is None else omega
+        N = np.shape(q)[1]
+        shape = (N, self.n_dof, self.n_dof)
+        dq = np.broadcast_to(self.K, shape).copy() if linear else np.zeros(shape)
+        dv = np.broadcast_to(self.C, shape).copy() if linear else np.zeros(shape)
+        for name, blk in self.families.items():
+            a, b = FAMILIES[name].jacobian(blk, psi, q, v, w)
+            dq += a
+            dv += b
+        return dq, dv
+
+    def external_force(self, psi: np.ndarray) -> np.ndarray:
+        """f_const + f_fluct cos(fluct_ratio psi) at phases ``psi`` (N,), shape (n, N)."""
+        psi = np.asarray(psi, dtype=float)
+        return self.f_const[:, None] + self.f_fluct[:, None] * np.cos(self.fluct_ratio * psi)[None, :]
+
+    def observe_dynamic(self, psi: np.ndarray, q: np.ndarray, v: np.ndarray, omega=None) -> dict:
+        """Family -> its named dynamic outputs by element, (n_el, N) or (n_el, 2, N) (see each family's
+        ``observe_dynamic``)."""
+        w = self.omega if omega is None else omega
+        return {n: FAMILIES[n].observe_dynamic(b, psi, q, v, w) for n, b in self.families.items()}
+
     def to_si(self, q: np.ndarray) -> np.ndarray:
         """Physical coordinates [m, rad] of dimensionless ``q`` (n, ...)."""
         s = (self.scales.length * self.topology.scale).reshape((-1,) + (1,) * (np.ndim(q) - 1))

@@ -12,44 +12,48 @@ from __future__ import annotations
 
 import math
 
-from .assembly import HerringboneModel
 from .geometry import ValidityWarning
 from .iso6336 import specific_load_warnings
 from .mesh_stiffness import normal_line_factor
+from .spec import DynamicsSpec
 
 __all__ = ["stiffness_report", "model_warnings"]
 
 
-def model_warnings(model: HerringboneModel) -> list[ValidityWarning]:
-    """Every validity warning of ``model``: geometry, ISO ranges and the specific load.
+def _driver_torque(spec: DynamicsSpec, rec) -> float:
+    """Mean torque [N m] on the driving shaft of mesh ``rec`` (power through the train, K_A = 1)."""
+    t_in = spec.info.get("input_torque", 0.0)
+    shaft = spec.topology.node_by_name[_driver_station(spec, rec)].shaft
+    return t_in / spec.info["shaft_speed"][shaft]
 
-    The specific load per helix is F_t/b = (T_p/2)/(r1 b) with K_A = 1 (the model's mean
-    torque), checked against ISO 6336-1:2019 9.3.1 g) and the NOTE of 9.3.2.2.
+
+def _driver_station(spec: DynamicsSpec, rec) -> str:
+    name = rec.spec.name
+    return next(h.driver for h in spec.info["helices"] if h.name in (name, f"{name}.1"))
+
+
+def model_warnings(spec: DynamicsSpec) -> list[ValidityWarning]:
+    """Every validity warning of the train's meshes: geometry, ISO ranges and the specific load.
+
+    The specific load of a helix is F_t/b = T_d/(n_helices r1 b) with K_A = 1 (the model's mean
+    torque T_d on the mesh's driving shaft), checked against ISO 6336-1:2019 9.3.1 g) and the NOTE
+    of 9.3.2.2.
     """
-    g, iso = model.geometry, model.iso
-    out = list(g.warnings) + [w for w in iso.warnings if w.quantity != "specific_load"]
-    if model.input_torque > 0.0:
-        load = model.input_torque / 2.0 / g.r1 / g.face_width
-        out += specific_load_warnings(load, model.config.stiffness.low_load_correction, g.alpha_wt)
+    out: list[ValidityWarning] = []
+    for rec in spec.info["meshes"].values():
+        g, iso = rec.geometry, rec.iso
+        out += list(g.warnings) + [w for w in iso.warnings if w.quantity != "specific_load"]
+        torque = _driver_torque(spec, rec)
+        if torque > 0.0:
+            load = torque / rec.spec.n_helices / g.r1 / g.face_width
+            out += specific_load_warnings(load, rec.spec.low_load_correction, g.alpha_wt)
     return out
 
 
-def stiffness_report(model: HerringboneModel) -> dict[str, list[tuple[str, float, str, str]]]:
-    """Geometry, ISO 6336 stiffness, mesh wave and Fourier coefficients of ``model``.
-
-    Returns
-    -------
-    dict
-        Section title -> rows ``(key, value, unit, description)``. Lengths in mm,
-        angles in degrees, ISO stiffness per unit face width in N/(mm um), mesh
-        stiffness per helix in N/m, times in s.
-    """
-    g, iso = model.geometry, model.iso
+def _geometry_rows(g, iso) -> list:
     deg = math.degrees
     mm = 1e3
-    iso_units = iso.as_iso_units()
-    T = model.mesh_period
-    geometry = [
+    return [
         ("alpha_t", deg(g.alpha_t), "deg", "transverse pressure angle"),
         ("alpha_wt", deg(g.alpha_wt), "deg", "working transverse pressure angle"),
         ("beta_b", deg(g.beta_b), "deg", "base helix angle"),
@@ -82,67 +86,102 @@ def stiffness_report(model: HerringboneModel) -> dict[str, list[tuple[str, float
         ("tip_clearance1", g.tip_clearance1 * mm, "mm", "bottom clearance a_w - ra1 - rf2"),
         ("tip_clearance2", g.tip_clearance2 * mm, "mm", "bottom clearance a_w - ra2 - rf1"),
     ]
-    stiff = [
-        ("q_prime", iso_units["q_prime"], "mm um/N", "minimum flexibility of a tooth pair q' (Eq. 7 with C1..C9)"),
-        ("c_th", iso_units["c_th"], "N/(mm um)", "theoretical single stiffness c'_th = 1/q'"),
+
+
+def _iso_rows(rec) -> list:
+    g, iso, plane = rec.geometry, rec.iso, rec.spec.plane
+    u = iso.as_iso_units()
+    return [
+        ("q_prime", u["q_prime"], "mm um/N", "minimum flexibility of a tooth pair q' (Eq. 7 with C1..C9)"),
+        ("c_th", u["c_th"], "N/(mm um)", "theoretical single stiffness c'_th = 1/q'"),
         ("C_M", iso.c_m_factor, "-", "correction factor C_M"),
         ("C_R", iso.c_r_factor, "-", "gear blank factor C_R"),
         ("C_B", iso.c_b_factor, "-", "basic rack factor C_B"),
         ("low_load_factor", iso.low_load_factor, "-", "ISO low-load factor (1 when off)"),
-        ("c_prime", iso_units["c_prime"], "N/(mm um)", "single stiffness c' (Eq. 6 corrected)"),
-        ("c_gamma_alpha", iso_units["c_gamma_alpha"], "N/(mm um)", "mean mesh stiffness c_gamma_alpha (Eq. 8)"),
-        ("c_gamma_beta", iso_units["c_gamma_beta"], "N/(mm um)", "c_gamma_beta = 0.85 c_gamma_alpha"),
+        ("c_prime", u["c_prime"], "N/(mm um)", "single stiffness c' (Eq. 6 corrected)"),
+        ("c_gamma_alpha", u["c_gamma_alpha"], "N/(mm um)", "mean mesh stiffness c_gamma_alpha (Eq. 8)"),
+        ("c_gamma_beta", u["c_gamma_beta"], "N/(mm um)", "c_gamma_beta = 0.85 c_gamma_alpha"),
         ("k_single_iso", iso.k_single, "N/m", "c' b per helix"),
         ("k_mean_iso", iso.k_mean_iso, "N/m", "c_gamma_alpha b per helix (transverse plane, ISO 6336-1 9.1)"),
-        ("normal_line_factor", normal_line_factor(g.beta_b, model.config.stiffness.plane), "-",
-         f"ISO stiffness -> normal mesh line (stiffness.plane = {model.config.stiffness.plane!r}: "
-         + ("1/cos^2 beta_b" if model.config.stiffness.plane == "transverse" else "unchanged") + ")"),
+        ("normal_line_factor", normal_line_factor(g.beta_b, plane), "-",
+         f"ISO stiffness -> normal mesh line (plane = {plane!r}: "
+         + ("1/cos^2 beta_b" if plane == "transverse" else "unchanged") + ")"),
     ]
+
+
+def _wave_rows(spec: DynamicsSpec, rec, helices) -> tuple[list, list]:
+    waves = [h.wave for h in helices]
+    n = waves[0].pairs_low
+    omega_mesh = helices[0].frequency_ratio * spec.scales.omega_m
+    T = 2.0 * math.pi / omega_mesh
     wave = []
-    n = model.waves[0].pairs_low
-    for i, w in enumerate(model.waves, start=1):
+    for i, w in enumerate(waves, start=1):
         wave += [
-            (f"k_single_line{i}", w.k_single, "N/m", f"stiffness with {n} pair(s) in contact, line {i} ({model.config.stiffness.wave} wave)"),
-            (f"k_double_line{i}", w.k_double, "N/m", f"stiffness with {n + 1} pairs in contact, line {i}"),
-            (f"k_mean_line{i}", w.mean, "N/m", f"mean mesh stiffness, line {i} (Eq. 10)"),
-            (f"phase_line{i}", w.phase, "periods", f"start of double contact, line {i}"),
+            (f"k_single_line{i}", w.k_single, "N/m", f"stiffness with {n} pair(s) in contact, helix {helices[i - 1].name} ({rec.spec.wave} wave)"),
+            (f"k_double_line{i}", w.k_double, "N/m", f"stiffness with {n + 1} pairs in contact, helix {helices[i - 1].name}"),
+            (f"k_mean_line{i}", w.mean, "N/m", f"mean mesh stiffness, helix {helices[i - 1].name} (Eq. 10)"),
+            (f"phase_line{i}", w.phase, "periods", f"start of double contact, helix {helices[i - 1].name}"),
         ]
+    shaft = spec.topology.node_by_name[helices[0].driver].shaft
+    rpm = omega_mesh / rec.geometry.z1 * 60.0 / (2.0 * math.pi)
     wave += [
-        ("mesh_frequency", model.mesh_frequency_hz, "Hz", "mesh frequency at the configured speed"),
+        ("mesh_frequency", omega_mesh / (2.0 * math.pi), "Hz", "mesh frequency at the configured speed"),
         ("mesh_period", T, "s", "mesh period T"),
-        ("input_speed", model.input_speed_rpm, "rpm", "pinion speed"),
-        ("double_contact_duration", model.waves[0].double_contact_duration(T), "s", "two pairs: (eps_alpha - 1) T if eps_alpha < 2"),
-        ("single_contact_duration", model.waves[0].single_contact_duration(T), "s", "one pair: (2 - eps_alpha) T if eps_alpha < 2"),
+        ("input_speed", rpm, "rpm", f"speed of the driving shaft '{shaft}'"),
+        ("double_contact_duration", waves[0].double_contact_duration(T), "s", "two pairs: (eps_alpha - 1) T if eps_alpha < 2"),
+        ("single_contact_duration", waves[0].single_contact_duration(T), "s", "one pair: (2 - eps_alpha) T if eps_alpha < 2"),
     ]
     if n >= 2:
         wave += [
-            (f"contact_duration_{n}_pairs", model.waves[0].contact_duration(n, T), "s", f"(n + 1 - eps_alpha) T, n = {n}"),
-            (f"contact_duration_{n + 1}_pairs", model.waves[0].contact_duration(n + 1, T), "s", "(eps_alpha - n) T"),
+            (f"contact_duration_{n}_pairs", waves[0].contact_duration(n, T), "s", f"(n + 1 - eps_alpha) T, n = {n}"),
+            (f"contact_duration_{n + 1}_pairs", waves[0].contact_duration(n + 1, T), "s", "(eps_alpha - n) T"),
         ]
     fourier = []
-    order = max(model.fourier_order, 1)
-    for i, w in enumerate(model.waves, start=1):
+    order = max(rec.spec.fourier_order, 1)
+    for i, w in enumerate(waves, start=1):
         a, b = w.fourier(order)
         for l in range(order):
             fourier.append((f"a{l + 1}_line{i}", float(a[l]), "N/m", f"cosine coefficient, harmonic {l + 1} (Eq. 11 corrected)"))
             fourier.append((f"b{l + 1}_line{i}", float(b[l]), "N/m", f"sine coefficient, harmonic {l + 1}"))
-    bearings = []
-    omega_m = model.omega_m
-    for b in model.bearings[::2]:  # A1 (= A2) and B1 (= B2)
-        kind = b.name[0]
-        bearings += [
-            (f"K_n_{kind}", b.contact_constant, f"N/m^{b.exponent:.4g}", f"load-deflection constant of one ball, bearings {kind}1/{kind}2"),
-            (f"clearance_{kind}", b.clearance * 1e6, "um", "per-ball radial offset c_r (Eq. 17)"),
-            (f"cage_frequency_{kind}", abs(b.cage_ratio) * omega_m / (2 * math.pi), "Hz", "cage rotation (Eq. 14)"),
-            (f"ball_pass_frequency_{kind}", b.n_balls * abs(b.cage_ratio) * omega_m / (2 * math.pi), "Hz",
-             "varying-compliance frequency Z_b omega_c"),
+    return wave, fourier
+
+
+def _bearing_rows(spec: DynamicsSpec) -> list:
+    omega_m = spec.scales.omega_m
+    rows = []
+    for b in (*spec.info.get("ball_bearings", ()), *spec.info.get("roller_bearings", ())):
+        rows += [
+            (f"K_n_{b.name}", b.contact_constant, f"N/m^{b.exponent:.4g}", f"load-deflection constant of one rolling element, bearing {b.name}"),
+            (f"clearance_{b.name}", b.clearance * 1e6, "um", "per-element radial offset c_r (Eq. 17)"),
+            (f"cage_frequency_{b.name}", abs(b.cage_ratio) * omega_m / (2 * math.pi), "Hz", "cage rotation (Eq. 14)"),
+            (f"ball_pass_frequency_{b.name}", b.n_elements * abs(b.cage_ratio) * omega_m / (2 * math.pi), "Hz",
+             "varying-compliance frequency Z omega_c"),
         ]
-    validity = [(w.quantity, float(w.value), w.unit, str(w)) for w in model_warnings(model)]
-    return {
-        "geometry": geometry,
-        "ISO 6336-1 method B": stiff,
-        "mesh stiffness wave (Eq. 9)": wave,
-        "Fourier series (Eqs. 10-11)": fourier,
-        "bearings (Eqs. 13-21)": bearings,
-        "validity (ISO 6336-1 method B, ISO 21771)": validity,
-    }
+    return rows
+
+
+def stiffness_report(spec: DynamicsSpec) -> dict[str, list[tuple[str, float, str, str]]]:
+    """Geometry, ISO 6336 stiffness, mesh wave and Fourier coefficients of every mesh of a train.
+
+    Returns
+    -------
+    dict
+        Section title -> rows ``(key, value, unit, description)``; a train of several meshes has
+        one set of mesh sections per mesh, titled ``"<section>: <mesh>"``. Lengths in mm, angles in
+        degrees, ISO stiffness per unit face width in N/(mm um), mesh stiffness per helix in N/m,
+        times in s; ``_line<i>`` keys are the i-th helix of the mesh.
+    """
+    meshes = spec.info["meshes"]
+    out: dict[str, list] = {}
+    for name, rec in meshes.items():
+        tag = "" if len(meshes) == 1 else f": {name}"
+        helices = [h for h in spec.info["helices"] if h.name == name or h.name.startswith(f"{name}.")]
+        wave, fourier = _wave_rows(spec, rec, helices)
+        out[f"geometry{tag}"] = _geometry_rows(rec.geometry, rec.iso)
+        out[f"ISO 6336-1 method B{tag}"] = _iso_rows(rec)
+        out[f"mesh stiffness wave (Eq. 9){tag}"] = wave
+        out[f"Fourier series (Eqs. 10-11){tag}"] = fourier
+    out["bearings (Eqs. 13-21)"] = _bearing_rows(spec)
+    out["validity (ISO 6336-1 method B, ISO 21771)"] = [(w.quantity, float(w.value), w.unit, str(w))
+                                                         for w in model_warnings(spec)]
+    return out

@@ -16,14 +16,14 @@ import numpy as np
 
 from ..config.train import GROUND, CouplingSpec, MeshSpec, TrainConfig
 from ..errors import ConfigError
-from .elements import FAMILIES, ball_bearing, helical_mesh, roller_bearing
+from .elements import FAMILIES, ball_bearing, helical_mesh, journal_bearing, roller_bearing
 from .elements.helical_mesh import Helix
 from .elements.linear import LinearElement, linear_table
 from .elements.loads import gravity_vector, torque_vectors
 from .elements.shaft import segment_properties
 from .geometry import GearPairGeometry, gear_pair_geometry
-from .iso6336 import iso6336_stiffness
-from .mesh_stiffness import RectangularMeshStiffness, mesh_stiffness_wave
+from .iso6336 import Iso6336Stiffness, iso6336_stiffness
+from .mesh_stiffness import RectangularMeshStiffness, mesh_stiffness_wave, normal_line_factor
 from .spec import DynamicsSpec, Scales
 from .topology import Node, Topology
 
@@ -39,16 +39,66 @@ class MeshRecord:
     spec: MeshSpec
     geometry: GearPairGeometry
     raw_waves: tuple[RectangularMeshStiffness, ...]
+    iso: Iso6336Stiffness
 
 
-def _wrap(owner: str, fn, *args, **kwargs):
+_MESH_ARGS = {"normal_module": "normal_module_mm", "face_width": "face_width_mm", "helix_angle": "helix_angle_deg",
+              "normal_pressure_angle": "normal_pressure_angle_deg", "addendum_coeff": "addendum_coeff",
+              "dedendum_coeff": "dedendum_coeff", "root_radius_coeff": "root_radius_coeff",
+              "working_centre_distance": "working_centre_distance_mm", "c_m_factor": "c_m_factor",
+              "rim_thickness": "rim_thickness_mm", "web_thickness": "web_thickness_mm", "cb_variant": "cb_variant",
+              "virtual_teeth": "virtual_teeth", "variant": "wave", "wave": "wave"}
+_BEARING_ARGS = {"n_balls": "n_balls", "ball_diameter": "ball_diameter_mm", "pitch_diameter": "pitch_diameter_mm",
+                 "inner_conformity": "inner_conformity", "outer_conformity": "outer_conformity",
+                 "contact_angle": "contact_angle_deg", "n_rollers": "n_rollers", "roller_diameter": "roller_diameter_mm",
+                 "effective_length": "effective_length_mm"}
+_MATERIAL_ARGS = {"youngs_modulus": "material.youngs_modulus_GPa", "poisson_ratio": "material.poisson_ratio"}
+
+
+def _fields_of(owner: str, cfg: TrainConfig | None) -> tuple[dict[str, str], str]:
+    """Argument name -> configuration path of an element's builder, and the paths that decide a derived check."""
+    kind, _, rest = owner.partition(" '")
+    name = rest.rstrip("'")
+    if kind == "mesh" and cfg is not None:
+        m = next(x for x in cfg.meshes if x.name == name)
+        fields = {a: f"meshes.{name}.{f}" for a, f in _MESH_ARGS.items()}
+        fields.update(z1=f"gears.{m.driver[0]}.teeth", z2=f"gears.{m.driven[0]}.teeth",
+                      x1=f"gears.{m.driver[0]}.profile_shift", x2=f"gears.{m.driven[0]}.profile_shift")
+        geo = ("normal_module_mm", "normal_pressure_angle_deg", "helix_angle_deg", "face_width_mm", "addendum_coeff",
+               "dedendum_coeff", "root_radius_coeff", "working_centre_distance_mm", "c_m_factor")
+        deciding = [f"meshes.{name}.{f}" for f in geo] + [f"gears.{g}.{f}" for g in (m.driver[0], m.driven[0])
+                                                          for f in ("teeth", "profile_shift")]
+        return fields, ", ".join(deciding)
+    if kind in ("ball bearing", "roller bearing"):
+        table = "ball_bearings" if kind == "ball bearing" else "roller_bearings"
+        fields = {a: f"{table}.{name}.{f}" for a, f in _BEARING_ARGS.items()}
+        geo = (("n_balls", "ball_diameter_mm") if table == "ball_bearings" else ("n_rollers", "roller_diameter_mm"))
+        deciding = [f"{table}.{name}.{f}" for f in (*geo, "pitch_diameter_mm")] + list(_MATERIAL_ARGS.values())
+        return fields | _MATERIAL_ARGS, ", ".join(deciding)
+    return {}, ""
+
+
+def _wrap(owner: str, fn, *args, cfg: TrainConfig | None = None, **kwargs):
+    """Call a physics constructor, turning its ValueError into a ConfigError naming ``owner``; argument names in the
+    message are followed by the configuration path they come from."""
+    import re
+
     try:
         return fn(*args, **kwargs)
     except ValueError as err:
-        raise ConfigError([f"{owner}: {err}"]) from None
+        text = str(err)
+        fields, deciding = _fields_of(owner, cfg)
+        if fields:
+            names = "|".join(sorted(fields, key=len, reverse=True))
+            text = re.sub(rf"(?<![\w.])({names})(?![\w])", lambda mt: f"{mt.group(1)} [{fields[mt.group(1)]}]", text)
+            if "[" not in text and deciding:
+                text += f" (decided by the settings {deciding})"
+        raise ConfigError([f"{owner}: {text}"]) from None
 
 
-def _mesh_record(cfg: TrainConfig, m: MeshSpec) -> MeshRecord:
+def _mesh_record(cfg: TrainConfig, m: MeshSpec, load_per_width: float | None = None) -> MeshRecord:
+    """Geometry, ISO 6336-1 stiffness and raw waves of mesh ``m``; ``load_per_width`` [N/m] (F_t/b of one
+    helix) applies the low-load factor when the mesh asks for it."""
     zd = {cfg.gear(g).teeth for g in m.driver}
     zn = {cfg.gear(g).teeth for g in m.driven}
     xd = {cfg.gear(g).profile_shift for g in m.driver}
@@ -57,17 +107,23 @@ def _mesh_record(cfg: TrainConfig, m: MeshSpec) -> MeshRecord:
         raise ConfigError([f"mesh '{m.name}': the two helices of a herringbone gear must have the same teeth and "
                            f"profile shift (driver {m.driver}, driven {m.driven})"])
     a_w = None if m.working_centre_distance_mm is None else m.working_centre_distance_mm * 1e-3
-    geom = _wrap(f"mesh '{m.name}'", gear_pair_geometry, z1=zd.pop(), z2=zn.pop(),
+    geom = _wrap(f"mesh '{m.name}'", gear_pair_geometry, cfg=cfg, z1=zd.pop(), z2=zn.pop(),
                  normal_module=m.normal_module_mm * 1e-3,
                  normal_pressure_angle=math.radians(m.normal_pressure_angle_deg),
                  helix_angle=math.radians(m.helix_angle_deg), face_width=m.face_width_mm * 1e-3, x1=xd.pop(),
                  x2=xn.pop(), addendum_coeff=m.addendum_coeff, dedendum_coeff=m.dedendum_coeff,
-                 working_centre_distance=a_w)
-    iso = _wrap(f"mesh '{m.name}'", iso6336_stiffness, geom, c_m_factor=m.c_m_factor, cb_variant=m.cb_variant,
-                virtual_teeth=m.virtual_teeth, low_load_correction=False)
-    waves = tuple(_wrap(f"mesh '{m.name}'", mesh_stiffness_wave, iso, geom.face_width, variant=m.wave, phase=p)
+                 root_radius_coeff=m.root_radius_coeff, working_centre_distance=a_w)
+    low = m.low_load_correction and load_per_width is not None and load_per_width > 0.0
+    iso = _wrap(f"mesh '{m.name}'", iso6336_stiffness, geom, cfg=cfg, c_m_factor=m.c_m_factor, cb_variant=m.cb_variant,
+                rim_thickness=None if m.rim_thickness_mm is None else m.rim_thickness_mm * 1e-3,
+                web_thickness=None if m.web_thickness_mm is None else m.web_thickness_mm * 1e-3,
+                virtual_teeth=m.virtual_teeth, low_load_correction=low,
+                tangential_load_per_width=load_per_width if low else None)
+    factor = normal_line_factor(geom.beta_b, m.plane)  # ISO's transverse c on the normal line (model.md §2)
+    waves = tuple(_wrap(f"mesh '{m.name}'", mesh_stiffness_wave, iso, geom.face_width, variant=m.wave,
+                        phase=p).scaled(factor)
                   for p in m.helix_values("mesh_phase"))
-    return MeshRecord(spec=m, geometry=geom, raw_waves=waves)
+    return MeshRecord(spec=m, geometry=geom, raw_waves=waves, iso=iso)
 
 
 def _gear_radii(cfg: TrainConfig, meshes: dict[str, MeshRecord]) -> dict[str, float]:
@@ -232,7 +288,7 @@ def _bearings(cfg, speed, sense, ref_dr_speed_teeth):
         s = shaft_of[station]
         return sense.get(s, 1.0) * speed.get(s, 0.0) / ref_dr_speed_teeth
 
-    balls = [_wrap(f"ball bearing '{b.name}'", ball_bearing.ball_bearing, b.name, b.station, n_balls=b.n_balls,
+    balls = [_wrap(f"ball bearing '{b.name}'", ball_bearing.ball_bearing, b.name, b.station, cfg=cfg, n_balls=b.n_balls,
                    ball_diameter=b.ball_diameter_mm * 1e-3, pitch_diameter=b.pitch_diameter_mm * 1e-3,
                    inner_conformity=b.inner_conformity, outer_conformity=b.outer_conformity,
                    contact_angle=math.radians(b.contact_angle_deg), clearance=b.clearance_um * 1e-6,
@@ -240,7 +296,7 @@ def _bearings(cfg, speed, sense, ref_dr_speed_teeth):
                    poisson_ratio=mat.poisson_ratio, shaft_speed_over_mesh=over_mesh(b.station), frozen_cage=frozen,
                    cage_phase=phase, contact_constant=b.contact_constant_N_per_m1p5)
              for b in cfg.ball_bearings]
-    rollers = [_wrap(f"roller bearing '{b.name}'", roller_bearing.roller_bearing, b.name, b.station,
+    rollers = [_wrap(f"roller bearing '{b.name}'", roller_bearing.roller_bearing, b.name, b.station, cfg=cfg,
                      n_rollers=b.n_rollers, roller_diameter=b.roller_diameter_mm * 1e-3,
                      pitch_diameter=b.pitch_diameter_mm * 1e-3, effective_length=b.effective_length_mm * 1e-3,
                      clearance=b.clearance_um * 1e-6, clearance_kind=b.clearance_kind,
@@ -261,18 +317,22 @@ def _rigid_modes(topo: Topology, speed: dict) -> np.ndarray:
 
 
 def _check_restrained(spec: DynamicsSpec) -> DynamicsSpec:
-    """Refuse a train with a direction nothing restrains; keep the rigid rotation only if it is free."""
+    """Refuse a train with a direction nothing restrains; keep the rigid rotation only if it is free.
+
+    The check is structural: every element that is present counts with unit stiffness (a spring of any
+    k > 0, a helix, a bearing on its x and y), so a very soft element is a restraint, not a free direction.
+    """
     n = spec.n_dof
-    Kc = spec.K.copy()
+    Kc = spec.linear._assemble((np.asarray(spec.linear.k) != 0.0).astype(float), n)
     for name, blk in spec.families.items():
         if name == helical_mesh.FAMILY:
             for e in range(len(blk)):
                 d, g = blk.dof[e], blk.per_point["g"][e]
-                Kc[np.ix_(d, d)] += blk.per_point["kap0"][e] * np.outer(g, g)
-        else:  # a loaded rolling bearing stiffens x and y
+                Kc[np.ix_(d, d)] += np.outer(g, g)
+        else:  # a bearing (loaded, or any radial law) stiffens x and y
             for e in range(len(blk)):
                 for i in blk.dof[e]:
-                    Kc[i, i] += blk.per_point["kn"][e]
+                    Kc[i, i] += 1.0
     phi = spec.rigid_modes
     if phi.shape[1] and np.abs(Kc @ phi[:, 0]).max() > 1e-9 * np.abs(Kc).max():
         phi = np.zeros((n, 0))  # the rotation is restrained (grounded torsional springs)
@@ -296,6 +356,39 @@ def _check_restrained(spec: DynamicsSpec) -> DynamicsSpec:
                                 "no bearing, spring, coupling or mesh restrains that direction")
         raise ConfigError(list(dict.fromkeys(problems)))
     return replace(spec, rigid_modes=phi)
+
+
+def _check_speed(cfg: TrainConfig, ratio: float, omega_n: float, ref_teeth_speed: float) -> None:
+    """omega_e from an input speed must obey the range of excitation.frequency_ratio."""
+    ex = cfg.excitation
+    if ex.frequency_ratio is not None:
+        return
+    meta = type(ex).model_fields["frequency_ratio"].metadata
+    lo = next((m.ge for m in meta if getattr(m, "ge", None) is not None), 0.0)
+    hi = next((m.le for m in meta if getattr(m, "le", None) is not None), math.inf)
+    if not (lo <= ratio <= hi and math.isfinite(ratio)):
+        rpm = 60.0 * omega_n / (2.0 * math.pi * ref_teeth_speed)
+        raise ConfigError([f"excitation.input_speed_rpm = {ex.input_speed_rpm:g}: gives omega_e = omega_m/omega_n = "
+                           f"{ratio:.4g} (omega_n = {omega_n:.6g} rad/s), outside the range of "
+                           f"excitation.frequency_ratio (>= {lo} and <= {hi}); valid speeds for this train: "
+                           f"{lo * rpm:.4g} to {hi * rpm:.4g} rpm"])
+
+
+def _input_torque(cfg: TrainConfig, ref: MeshRecord | None, k_ref: float, L: float, ref_shaft) -> float | None:
+    """The input torque [N m]: given, or from the mean load f_m of the reference mesh (None without a load)."""
+    ld = cfg.load
+    if ld is None:
+        return None
+    if ld.input_torque_Nm is not None:
+        return float(ld.input_torque_Nm)
+    if ref is None or cfg.station_shaft()[ld.input_stations[0]] != ref_shaft:
+        raise ConfigError([f"load.mean_load needs the input stations {ld.input_stations} on the driving "
+                           "shaft of the reference mesh; give load.input_torque_Nm instead"])
+    lam_t = ref.geometry.lever1 / ref.geometry.r1
+    t_in = ref.spec.n_helices * ld.mean_load * k_ref * L * ref.geometry.r1 / lam_t
+    if not math.isfinite(t_in):
+        raise ConfigError([f"load.mean_load = {ld.mean_load}: the derived input torque {t_in:.6g} N m is not finite"])
+    return float(t_in)
 
 
 def build_train(cfg: TrainConfig) -> DynamicsSpec:
@@ -330,15 +423,25 @@ def build_train(cfg: TrainConfig) -> DynamicsSpec:
         omega_m = ex.frequency_ratio * omega_n
     else:  # omega_m = z_d Omega_d of the reference driver, Omega_d from the input speed
         omega_m = ref_teeth_speed * ex.input_speed_rpm * 2.0 * math.pi / 60.0
+    _check_speed(cfg, omega_m / omega_n, omega_n, ref_teeth_speed)
     scales = Scales(length=L, k_ref=float(k_ref), m_e=float(m_e), omega_n=omega_n, omega_m=float(omega_m))
     c_ref = m_e * omega_n
 
+    t_in = _input_torque(cfg, ref, k_ref, L, ref_shaft if ref is not None else None)
+    if t_in is not None and t_in > 0.0:  # ISO's low-load factor needs the mean tangential load of each helix
+        for name, rec in meshes.items():
+            if rec.spec.low_load_correction:
+                d_shaft = shaft_of[cfg.gear(rec.spec.driver[0]).station]
+                f_t = t_in / speed[d_shaft] / (rec.spec.n_helices * rec.geometry.r1)  # power through the shaft
+                meshes[name] = _mesh_record(cfg, rec.spec, f_t / rec.geometry.face_width)
     helices = _helices(cfg, meshes, speed, sense, ref_teeth_speed, gear_j)
     balls, rollers = _bearings(cfg, speed, sense, ref_teeth_speed)
     families = {}
     for name, items, build in ((helical_mesh.FAMILY, helices, lambda x: helical_mesh.build(x, topo, k_ref, c_ref, L)),
                                (ball_bearing.FAMILY, balls, lambda x: ball_bearing.build(x, topo, k_ref, L)),
-                               (roller_bearing.FAMILY, rollers, lambda x: roller_bearing.build(x, topo, k_ref, L))):
+                               (roller_bearing.FAMILY, rollers, lambda x: roller_bearing.build(x, topo, k_ref, L)),
+                               (journal_bearing.FAMILY, cfg.journal_bearings, lambda x: journal_bearing.build_from_config(
+                                   x, cfg, topo, speed, sense, ref_teeth_speed, scales))):
         if items:
             families[name] = build(items)
     families = {n: families[n] for n in FAMILIES if n in families}
@@ -347,17 +450,9 @@ def build_train(cfg: TrainConfig) -> DynamicsSpec:
     f_mean = gravity_vector(topo, cfg.gravity_m_s2)
     f_fluct = np.zeros(topo.n_dof)
     info = {"shaft_speed": speed, "shaft_sense": sense, "helices": helices, "ball_bearings": balls,
-            "roller_bearings": rollers, "meshes": meshes}
+            "roller_bearings": rollers, "meshes": meshes, "gear_inertia": gear_j}
     if cfg.load is not None:
         ld = cfg.load
-        if ld.input_torque_Nm is not None:
-            t_in = ld.input_torque_Nm
-        else:
-            if ref is None or shaft_of[ld.input_stations[0]] != ref_shaft:
-                raise ConfigError([f"load.mean_load needs the input stations {ld.input_stations} on the driving "
-                                   "shaft of the reference mesh; give load.input_torque_Nm instead"])
-            lam_t = ref.geometry.lever1 / ref.geometry.r1
-            t_in = ref.spec.n_helices * ld.mean_load * k_ref * L * ref.geometry.r1 / lam_t
         t_mean, t_fluct, t_out = torque_vectors(topo, ld.input_stations, ld.output_stations, t_in, speed,
                                                 ld.fluctuation_ratio, ld.fluctuation == "balanced")
         f_mean, f_fluct = f_mean + t_mean, t_fluct

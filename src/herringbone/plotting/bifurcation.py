@@ -1,4 +1,10 @@
-"""Bifurcation diagrams and Lyapunov exponents versus a parameter (the paper's Figs. 17 and 21)."""
+"""Bifurcation diagrams and Lyapunov exponents versus a parameter (the paper's Figs. 17 and 21).
+
+The datasets are those of :func:`herringbone.results.bifurcation.bifurcation` (coordinate
+``helix``). ``observable`` is ``"delta"`` (x = delta/L) or ``"ddelta"`` (dx/dtau); ``helix`` a
+helix name or 1-based position (default the first). The paper's names ``"delta1"``, ``"delta2"``
+still select helices 1 and 2.
+"""
 
 from __future__ import annotations
 
@@ -9,9 +15,23 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-__all__ = ["plot_bifurcation", "plot_lyapunov", "REGIME_COLOURS"]
+__all__ = ["plot_bifurcation", "plot_lyapunov", "plot_waterfall", "plot_spatial_poincare", "REGIME_COLOURS"]
 
 REGIME_COLOURS = {"P1": "#4c9a2a", "P2": "#1f77b4", "QP": "#9467bd", "chaos": "#d62728", "?": "#7f7f7f"}
+
+
+def _select(ds: xr.Dataset, observable: str, helix) -> tuple[str, str]:
+    """(quantity, helix name) of an observable name ("delta", "ddelta", or "delta1"-style) and a helix."""
+    import re
+
+    from ..analysis.pipeline import pick_element
+
+    m = re.fullmatch(r"(d?delta)(\d+)", observable)
+    if m and helix is None:
+        observable, helix = m.group(1), int(m.group(2))
+    if observable not in ("delta", "ddelta"):
+        raise ValueError(f"observable {observable!r} must be 'delta' or 'ddelta'")
+    return observable, pick_element([str(h) for h in ds.helix.values], helix)
 
 
 def _regime_colour(label: str) -> str:
@@ -20,20 +40,21 @@ def _regime_colour(label: str) -> str:
     return "#ff7f0e"  # P3 and higher
 
 
-def plot_bifurcation(ds: xr.Dataset, *, observable: str = "delta1", directions=None, ax=None, title: str | None = None,
-                     show_regimes: bool = True):
-    """Stroboscopic samples of ``observable`` versus the swept parameter.
+def plot_bifurcation(ds: xr.Dataset, *, observable: str = "delta", helix=None, directions=None, ax=None,
+                     title: str | None = None, show_regimes: bool = True):
+    """Stroboscopic samples of ``observable`` of ``helix`` versus the swept parameter.
 
     Up-sweep samples are black, down-sweep samples red (coexisting attractors show where
     they differ); a strip at the top is coloured by the motion class of the up sweep.
     """
+    quantity, h = _select(ds, observable, helix)
     if ax is None:
         fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
     fig = ax.figure
     dirs = directions or list(ds.direction.values)
     colours = {"up": "k", "down": "tab:red"}
     for d in dirs:
-        pts = ds[f"poincare_{observable}"].sel(direction=d).values  # (value, sample)
+        pts = ds[f"poincare_{quantity}"].sel(direction=d, helix=h).values  # (value, sample)
         x = np.repeat(ds.value.values[:, None], pts.shape[1], axis=1)
         ax.plot(x.ravel(), pts.ravel(), ",", color=colours.get(str(d), "k"), alpha=0.6, rasterized=True,
                 label=f"sweep {d}")
@@ -54,8 +75,8 @@ def plot_bifurcation(ds: xr.Dataset, *, observable: str = "delta1", directions=N
     handles, lbls = ax.get_legend_handles_labels()
     ax.legend(handles[1::2], lbls[1::2], loc="upper left", fontsize=8)
     ax.set_xlabel(f"{ds.value.attrs.get('long_name', 'parameter')}")
-    ax.set_ylabel(f"Poincaré samples of {observable} (dimensionless)")
-    ax.set_title(title or f"bifurcation diagram of {observable}")
+    ax.set_ylabel(f"Poincaré samples of {quantity} (dimensionless)")
+    ax.set_title(title or f"bifurcation diagram of {quantity}, helix {h}")
     return fig
 
 
@@ -72,11 +93,15 @@ def plot_lyapunov(ds: xr.Dataset, *, direction: str = "up", ax=None):
     return ax.figure
 
 
-def plot_waterfall(ds: xr.Dataset, *, observable: str = "delta1", direction: str = "up", ax=None, log: bool = True):
-    """Amplitude spectrum of ``observable`` versus frequency (cycles per unit tau) and the parameter."""
+def plot_waterfall(ds: xr.Dataset, *, observable: str = "delta", helix=None, direction: str = "up", ax=None,
+                   log: bool = True):
+    """Amplitude spectrum of the mesh deflection of ``helix`` versus frequency (cycles per unit tau) and the
+    parameter."""
+    quantity, h = _select(ds, observable, helix)
+    observable = f"{quantity} of helix {h}"
     if ax is None:
         fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
-    amp = ds[f"spectrum_{observable}"].sel(direction=direction).values  # (value, frequency)
+    amp = ds[f"spectrum_{quantity}"].sel(direction=direction, helix=h).values  # (value, frequency)
     data = np.log10(np.maximum(amp, 1e-6)) if log else amp
     m = ax.pcolormesh(ds.value, ds.frequency, data.T, shading="auto", cmap="magma", rasterized=True)
     ax.figure.colorbar(m, ax=ax, label=("log10 " if log else "") + f"amplitude of {observable}")
@@ -90,16 +115,17 @@ def plot_waterfall(ds: xr.Dataset, *, observable: str = "delta1", direction: str
     return ax.figure
 
 
-def plot_spatial_poincare(ds: xr.Dataset, *, line: int = 1, direction: str = "up"):
-    """Poincaré points (x_n, dx_n/dtau) of one line stacked along the parameter, in 3-D."""
+def plot_spatial_poincare(ds: xr.Dataset, *, helix=None, direction: str = "up"):
+    """Poincaré points (x, dx/dtau) of one helix stacked along the parameter, in 3-D."""
+    _, h = _select(ds, "delta", helix)
     fig = plt.figure(figsize=(8, 5.5), constrained_layout=True)
     ax = fig.add_subplot(projection="3d")
-    x = ds[f"poincare_delta{line}"].sel(direction=direction).values
-    v = ds[f"poincare_ddelta{line}"].sel(direction=direction).values
+    x = ds["poincare_delta"].sel(direction=direction, helix=h).values
+    v = ds["poincare_ddelta"].sel(direction=direction, helix=h).values
     p = np.repeat(ds.value.values[:, None], x.shape[1], axis=1)
     ax.scatter(p.ravel(), x.ravel(), v.ravel(), s=0.3, c=p.ravel(), cmap="viridis", depthshade=False, rasterized=True)
     ax.set_xlabel(ds.value.attrs.get("long_name", "parameter"))
-    ax.set_ylabel("x_n")
-    ax.set_zlabel("dx_n/dtau")
-    ax.set_title(f"Poincaré points of line {line} versus the parameter")
+    ax.set_ylabel("x")
+    ax.set_zlabel("dx/dtau")
+    ax.set_title(f"Poincaré points of helix {h} versus the parameter")
     return fig

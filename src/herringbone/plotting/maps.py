@@ -15,15 +15,21 @@ from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
 __all__ = ["plot_map"]
 
 
-def plot_map(ds: xr.Dataset, variable: str = "regime", *, line: int = 1, ax=None):
-    """A map variable over (x, y): motion class, period, Lyapunov exponent or RMS mesh force of ``line``."""
+def plot_map(ds: xr.Dataset, variable: str = "regime", *, helix=None, bearing=None, ax=None):
+    """A map variable over (x, y): motion class, period, Lyapunov exponent, or a per-element output (RMS mesh
+    force, contact ... of ``helix``; bearing force of ``bearing``: a name or 1-based position, default the first)."""
+    from ..analysis.pipeline import pick_element
+
     if ax is None:
         fig, ax = plt.subplots(figsize=(7.5, 5.5), constrained_layout=True)
     da = ds[variable]
-    if "line" in da.dims:
-        da = da.sel(line=line)
+    element = ""
+    if "helix" in da.dims:
+        element = pick_element([str(h) for h in ds.helix.values], helix)
+        da = da.sel(helix=element)
     if "bearing" in da.dims:
-        da = da.isel(bearing=0)
+        element = pick_element([str(b) for b in ds.bearing.values], bearing, kind="bearing")
+        da = da.sel(bearing=element)
     values = da.values.astype(float)
     if variable == "regime":
         codes = json.loads(ds.attrs["regime_codes"])
@@ -38,5 +44,6 @@ def plot_map(ds: xr.Dataset, variable: str = "regime", *, line: int = 1, ax=None
         ax.figure.colorbar(m, ax=ax, label=f"{da.attrs.get('long_name', variable)} [{da.attrs.get('units', '')}]")
     ax.set_xlabel(ds.x.attrs.get("long_name", "x"))
     ax.set_ylabel(ds.y.attrs.get("long_name", "y"))
-    ax.set_title(f"{variable} ({ds.attrs['chunks_done']} of {ds.attrs['chunks_total']} chunks done)")
+    what = f"{variable} of {element}" if element else variable
+    ax.set_title(f"{what} ({ds.attrs['chunks_done']} of {ds.attrs['chunks_total']} chunks done)")
     return ax.figure

@@ -1,4 +1,4 @@
-"""Time-history figures of a simulation (the paper's Figs. 9-13 and the force histories).
+"""Time-history figures of a simulation (the paper's Figs. 9-13 and the force histories), by element.
 
 Functions take an :class:`xarray.Dataset` as written by
 :func:`herringbone.results.simulation.state_dataset` and return a matplotlib Figure; they
@@ -27,7 +27,7 @@ def last_periods(ds: xr.Dataset, n_periods: float | None) -> xr.Dataset:
 
 def plot_mesh_response(ds: xr.Dataset, *, n_periods: float | None = 20, dimensionless: bool = True, label: str | None = None,
                        fig=None):
-    """Displacement and velocity of meshing lines 1 and 2 versus time (2 x 2 panels, as Figs. 9-13).
+    """Deflection and velocity of every helix versus time (2 rows x one column per helix, as Figs. 9-13).
 
     Parameters
     ----------
@@ -39,8 +39,10 @@ def plot_mesh_response(ds: xr.Dataset, *, n_periods: float | None = 20, dimensio
         Legend label; call again with the same ``fig`` to overlay a parameter study.
     """
     d = last_periods(ds, n_periods)
+    helices = [str(h) for h in d.helix.values]
+    n = max(len(helices), 1)
     if fig is None:
-        fig, _ = plt.subplots(2, 2, figsize=(10, 6), sharex=True, constrained_layout=True)
+        fig, _ = plt.subplots(2, n, figsize=(5 * n, 6), sharex=True, constrained_layout=True, squeeze=False)
     axes = fig.axes
     if dimensionless:
         t, tl = d.tau.values, "dimensionless time tau"
@@ -50,27 +52,27 @@ def plot_mesh_response(ds: xr.Dataset, *, n_periods: float | None = 20, dimensio
         t, tl = d.time.values * 1e3, "time [ms]"
         disp, vel = d.mesh_deflection * 1e6, d.mesh_velocity * 1e3
         dl, vl = "delta [um]", "d delta/dt [mm/s]"
-    for col, line in enumerate((1, 2)):
-        axes[col].plot(t, disp.sel(line=line).values, lw=0.8, label=label)
-        axes[col].set_title(f"({'ab'[col]}) displacement of meshing line {line}")
+    for col, helix in enumerate(helices):
+        axes[col].plot(t, disp.sel(helix=helix).values, lw=0.8, label=label)
+        axes[col].set_title(f"deflection of helix {helix}")
         axes[col].set_ylabel(dl)
-        axes[2 + col].plot(t, vel.sel(line=line).values, lw=0.8, label=label)
-        axes[2 + col].set_title(f"({'cd'[col]}) velocity of meshing line {line}")
-        axes[2 + col].set_ylabel(vl)
-        axes[2 + col].set_xlabel(tl)
+        axes[n + col].plot(t, vel.sel(helix=helix).values, lw=0.8, label=label)
+        axes[n + col].set_title(f"velocity of helix {helix}")
+        axes[n + col].set_ylabel(vl)
+        axes[n + col].set_xlabel(tl)
     if label is not None:
         axes[0].legend(fontsize=8)
     return fig
 
 
 def plot_mesh_force(ds: xr.Dataset, *, n_periods: float | None = 20, fig=None):
-    """Dynamic mesh force of both lines [N] versus time [ms], with the static value dashed."""
+    """Dynamic mesh force of every helix [N] versus time [ms]."""
     d = last_periods(ds, n_periods)
     if fig is None:
         fig, _ = plt.subplots(1, 1, figsize=(8, 3.5), constrained_layout=True)
     ax = fig.axes[0]
-    for line in (1, 2):
-        ax.plot(d.time * 1e3, d.mesh_force.sel(line=line), lw=0.8, label=f"line {line}")
+    for helix in d.helix.values:
+        ax.plot(d.time * 1e3, d.mesh_force.sel(helix=helix), lw=0.8, label=f"helix {helix}")
     ax.axhline(0.0, color="0.6", lw=0.5)
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("mesh force [N]")
@@ -80,7 +82,7 @@ def plot_mesh_force(ds: xr.Dataset, *, n_periods: float | None = 20, fig=None):
 
 
 def plot_bearing_forces(ds: xr.Dataset, *, n_periods: float | None = 20, fig=None):
-    """x and y bearing reactions of A1, A2, B1, B2 [N] versus time [ms]."""
+    """x and y reactions of every bearing [N] versus time [ms]."""
     d = last_periods(ds, n_periods)
     if fig is None:
         fig, _ = plt.subplots(2, 1, figsize=(8, 5), sharex=True, constrained_layout=True)

@@ -74,11 +74,14 @@ def write_report(out: str | Path) -> Path:
     out = Path(out)
     summary = json.loads((out / "summary.json").read_text())
     from .. import __version__
-    from ..config import config_to_toml, parse_config
     import tomllib
 
+    from ..config import config_to_toml, parse_config
+    from ..config.run import is_train_data
+
     printed = summary["configurations"]["as printed"]
-    commented = config_to_toml(parse_config(tomllib.loads(printed)))
+    data = tomllib.loads(printed)
+    commented = printed if is_train_data(data) else config_to_toml(parse_config(data))  # a train: as written
     missing: list[str] = []
     parts = [f"<h1>{html.escape(summary['title'])}</h1>",
              f"<p>herringbone {__version__}, fidelity <b>{html.escape(summary['fidelity'])}</b>, written "

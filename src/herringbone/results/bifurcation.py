@@ -1,10 +1,20 @@
-"""Bifurcation diagrams of the gear model versus any parameter, as a labelled dataset.
+"""Bifurcation diagrams of a gear train versus any parameter, as a labelled dataset.
 
 :func:`bifurcation` sweeps one parameter up and down with continuation
-(:func:`herringbone.analysis.bifurcation.sweep`), classifies every steady state
-(period-n, quasi-periodic, chaotic; and the contact regime of each mesh line) and
-returns a :class:`BifurcationResult` whose dataset holds the Poincaré samples of the
-dimensionless mesh deflections of lines 1 and 2 (the paper's Figs. 17 and 21).
+(:func:`herringbone.analysis.bifurcation.sweep`), classifies every steady state (period-n,
+quasi-periodic, chaotic; and the contact regime of each helix) and returns a
+:class:`BifurcationResult` whose dataset (dims direction, value, helix, sample) holds, for every
+helix (coordinate ``helix``, the helix names):
+
+* ``poincare_delta``, ``poincare_ddelta`` (direction, value, helix, sample): stroboscopic samples of
+  the dimensionless mesh deflection x = delta/L and of its rate dx/dtau;
+* ``delta_min`` ``delta_max`` ``delta_mean`` ``delta_rms`` (and the same of ``ddelta``)
+  (direction, value, helix): statistics over every sample of the recorded periods;
+* ``contact`` (direction, value, helix): the contact regime;
+* ``spectrum_delta`` (direction, value, helix, frequency): spectra for waterfalls (``spectra=True``);
+
+and ``period``, ``regime``, ``diverged``, ``computed``, ``lyapunov``, ``lyapunov_error`` (direction,
+value) (the paper's Figs. 17 and 21).
 """
 
 from __future__ import annotations
@@ -15,29 +25,38 @@ import xarray as xr
 
 from ..analysis.bifurcation import SweepData, sweep
 from ..analysis.classify import contact_regime, format_intervals, regime_intervals
-from .base import DatasetResult
-from ..config import HerringboneConfig, config_to_toml
+from ..analysis.pipeline import helix_names, mesh_observables, pick_element
+from ..config.run import as_run_config
 from ..errors import SimulationDiverged
 from ..integrate.fixed_step import ProgressCallback
-from .parameters import gear_builder, resolve_parameter, static_initial
+from .base import DatasetResult
+from .parameters import resolve_parameter, static_initial, train_builder
 from .simulation import steps_needed, suggested_steps_advice
 
 __all__ = ["BifurcationResult", "bifurcation", "sweep_dataset"]
 
-OBSERVABLES = ("delta1", "delta2", "ddelta1", "ddelta2")
+#: Observables of a sweep per helix (``delta.<helix>``, ``ddelta.<helix>``).
+QUANTITIES = ("delta", "ddelta")
 
 
-def sweep_dataset(runs: list[SweepData], half_backlash: np.ndarray) -> xr.Dataset:
-    """Stack sweeps (one per direction) into a dataset with dims (direction, value, sample)."""
+def sweep_dataset(runs: list[SweepData], helices, half_backlash: np.ndarray) -> xr.Dataset:
+    """Stack sweeps (one per direction) of the observables ``delta.<helix>``, ``ddelta.<helix>`` into a dataset
+    with dims (direction, value, helix, sample); ``half_backlash`` (value, helix) b/L for the contact regimes."""
+    helices = list(helices)
     values = runs[0].values
     n_rec = min(next(iter(r.poincare.values())).shape[1] for r in runs)
     data = {}
-    for name in runs[0].poincare:
-        data[f"poincare_{name}"] = (("direction", "value", "sample"), np.stack([r.poincare[name][:, :n_rec] for r in runs]),
-                                    {"long_name": f"stroboscopic samples of {name}", "units": "1"})
+
+    def per_helix(get):  # (direction, value, helix, ...)
+        return np.stack([np.stack([get(r, h) for h in helices], axis=1) for r in runs])
+
+    for q in QUANTITIES:
+        data[f"poincare_{q}"] = (("direction", "value", "helix", "sample"),
+                                 per_helix(lambda r, h: r.poincare[f"{q}.{h}"][:, :n_rec]),
+                                 {"long_name": f"stroboscopic samples of {q} (x = delta/L, dx/dtau)", "units": "1"})
         for k in ("min", "max", "mean", "rms"):
-            data[f"{name}_{k}"] = (("direction", "value"), np.stack([r.stats[name][k] for r in runs]),
-                                   {"long_name": f"{k} of {name} over the recorded periods", "units": "1"})
+            data[f"{q}_{k}"] = (("direction", "value", "helix"), per_helix(lambda r, h: r.stats[f"{q}.{h}"][k]),
+                                {"long_name": f"{k} of {q} over the recorded periods", "units": "1"})
     data["period"] = (("direction", "value"), np.stack([[m.period or 0 for m in r.motion] for r in runs]),
                       {"long_name": "period of the stroboscopic map (0: not periodic)"})
     data["regime"] = (("direction", "value"), np.array([r.labels for r in runs], dtype=object).astype(str),
@@ -47,26 +66,27 @@ def sweep_dataset(runs: list[SweepData], half_backlash: np.ndarray) -> xr.Datase
                         np.stack([np.ones(len(values), bool) if r.completed is None else r.completed
                                   for r in runs]).astype(np.int8),
                         {"long_name": "1 where the value was integrated (0: not reached before an interrupt)"})
-    for line in (1, 2):
-        if f"delta{line}_min" in data:
-            dmin = data[f"delta{line}_min"][1]
-            dmax = data[f"delta{line}_max"][1]
-            data[f"contact_line{line}"] = (("direction", "value"),
-                                           np.asarray(contact_regime(dmin, dmax, half_backlash[line - 1])).astype(str),
-                                           {"long_name": f"contact regime of mesh line {line}"})
+    dmin, dmax = data["delta_min"][1], data["delta_max"][1]
+    b = np.asarray(half_backlash, dtype=float)[None, :, :]
+    data["contact"] = (("direction", "value", "helix"), np.asarray(contact_regime(dmin, dmax, b)).astype(str),
+                       {"long_name": "contact regime of each helix"})
     if runs[0].spectra is not None:
-        for name, amp in runs[0].spectra.items():
-            data[f"spectrum_{name}"] = (("direction", "value", "frequency"), np.stack([r.spectra[name] for r in runs]),
-                                        {"long_name": f"amplitude spectrum of {name} (waterfall)", "units": "1"})
+        data["spectrum_delta"] = (("direction", "value", "helix", "frequency"),
+                                  per_helix(lambda r, h: r.spectra[f"delta.{h}"]),
+                                  {"long_name": "amplitude spectrum of delta (waterfall)", "units": "1"})
     if runs[0].lyapunov is not None:
         data["lyapunov"] = (("direction", "value"), np.stack([r.lyapunov for r in runs]),
                             {"long_name": "largest Lyapunov exponent per excitation period", "units": "1/period"})
         data["lyapunov_error"] = (("direction", "value"), np.stack([r.lyapunov_error for r in runs]),
                                   {"units": "1/period"})
-    coords = {"direction": [r.direction for r in runs], "value": values, "sample": np.arange(n_rec)}
+    coords = {"direction": [r.direction for r in runs], "value": values, "sample": np.arange(n_rec),
+              "helix": ("helix", helices, {"long_name": "helix (element name)"})}
     if runs[0].spectrum_frequency is not None:
         coords["frequency"] = ("frequency", runs[0].spectrum_frequency, {"units": "cycles per unit tau"})
-    return xr.Dataset(data, coords=coords)
+    ds = xr.Dataset(data, coords=coords)
+    ds["half_backlash"] = (("value", "helix"), np.asarray(half_backlash, dtype=float),
+                           {"long_name": "half backlash b/L", "units": "1"})
+    return ds
 
 
 class BifurcationResult(DatasetResult):
@@ -76,12 +96,18 @@ class BifurcationResult(DatasetResult):
     def parameter(self) -> str:
         return str(self.dataset.attrs["parameter"])
 
-    def regimes(self, direction: str = "up", line: int | None = None) -> list:
-        """Intervals of equal motion class along the parameter (``line``: also the contact regime)."""
+    @property
+    def helices(self) -> list[str]:
+        return [str(h) for h in self.dataset.helix.values]
+
+    def regimes(self, direction: str = "up", helix=None) -> list:
+        """Intervals of equal motion class along the parameter (``helix``, a name or 1-based position:
+        also its contact regime)."""
         ds = self.dataset.sel(direction=direction)
         labels = list(ds.regime.values)
-        if line is not None:
-            labels = [f"{a}, {b}" for a, b in zip(labels, ds[f"contact_line{line}"].values)]
+        if helix is not None:
+            h = pick_element(self.helices, helix)
+            labels = [f"{a}, {b}" for a, b in zip(labels, ds.contact.sel(helix=h).values)]
         return regime_intervals(ds.value.values, labels)
 
     def regime_table(self, direction: str = "up") -> str:
@@ -109,7 +135,7 @@ class BifurcationResult(DatasetResult):
         return plot_waterfall(self.dataset, **kwargs)
 
     def plot_spatial(self, **kwargs):
-        """Poincaré points in (parameter, x_n, dx_n/dtau) space (Figs. 16b, 20b)."""
+        """Poincaré points in (parameter, x, dx/dtau) space (Figs. 16b, 20b)."""
         from ..plotting.bifurcation import plot_spatial_poincare
 
         return plot_spatial_poincare(self.dataset, **kwargs)
@@ -121,7 +147,7 @@ class BifurcationResult(DatasetResult):
 
 
 def bifurcation(
-    config: HerringboneConfig,
+    config,
     parameter: str,
     values,
     *,
@@ -135,14 +161,15 @@ def bifurcation(
     spectra: bool = False,
     progress: ProgressCallback | None = None,
 ) -> BifurcationResult:
-    """Bifurcation diagram of the gear model versus ``parameter``.
+    """Bifurcation diagram of a gear train versus ``parameter``.
 
     Parameters
     ----------
-    config : HerringboneConfig
+    config : RunConfig, HerringboneConfig or TrainConfig
     parameter : str
         A short study name (``frequency``, ``torque``, ``mesh_damping``, ``backlash``,
-        ``mesh_stiffness``, ``bearing_damping``, ...) or any dotted configuration path.
+        ``mesh_stiffness``, ``bearing_damping``, ...) or any dotted path of the configuration
+        (see :mod:`herringbone.results.parameters`).
     values : array_like
         Parameter values, increasing.
     directions : tuple of {"up", "down"}
@@ -153,8 +180,8 @@ def bifurcation(
     lyapunov : bool
         Compute the largest Lyapunov exponent where the motion is not periodic.
     spectra : bool
-        Keep the amplitude spectra of delta1 and delta2 (last 64 recorded periods) for
-        waterfall plots (the paper's Figs. 16a and 20a).
+        Keep the amplitude spectra of the mesh deflection of every helix (last 64 recorded
+        periods) for waterfall plots (the paper's Figs. 16a and 20a).
 
     Returns
     -------
@@ -164,13 +191,19 @@ def bifurcation(
 
     Raises
     ------
+    ConfigError
+        An unknown parameter, or a value outside its field's range.
     SimulationDiverged
         If every value diverged.
     """
-    par = resolve_parameter(parameter)
+    run = as_run_config(config)
+    par = resolve_parameter(parameter, run)
     values = np.asarray(values, dtype=float)
-    spp = steps_per_period or config.integration.steps_per_period
-    build = gear_builder(config, par)
+    spp = steps_per_period or run.integration.steps_per_period
+    build = train_builder(run, par)
+    first = build(values[:1]).specs[0]  # validates the first value; every later value is validated as it is built
+    helices = helix_names(first)
+    observables = [f"{q}.{h}" for q in QUANTITIES for h in helices]
     total_dirs = len(directions)
     runs = []
     interrupted = False
@@ -180,32 +213,35 @@ def bifurcation(
                 progress(k * total + done, total_dirs * total)
 
         try:
-            run = sweep(build, values, initial=static_initial, steps_per_period=spp,
-                        transient_periods=transient_periods, recorded_periods=recorded_periods,
-                        samples_per_period=samples_per_period, observables=OBSERVABLES,
-                        classify_on=None, direction=direction, lanes=lanes, lyapunov=lyapunov,
-                        spectrum_of=("delta1", "delta2") if spectra else (), progress=prog)
+            result = sweep(build, values, initial=static_initial, steps_per_period=spp,
+                           transient_periods=transient_periods, recorded_periods=recorded_periods,
+                           samples_per_period=samples_per_period, observables=observables,
+                           classify_on=None, direction=direction, lanes=lanes, lyapunov=lyapunov,
+                           spectrum_of=[f"delta.{h}" for h in helices] if spectra else (), progress=prog,
+                           observe=mesh_observables)
         except KeyboardInterrupt:  # nothing of this direction finished
             if not runs:
                 raise
             interrupted = True
             break
         except SimulationDiverged as e:
-            _, needed = steps_needed(build(values[:1]).points[0])
-            raise SimulationDiverged(f"{e} {suggested_steps_advice(spp, needed)}",
-                                     e.time, e.period) from None
-        runs.append(run)
-        if run.interrupted:
+            _, needed = steps_needed(first)
+            raise SimulationDiverged(f"{e} {suggested_steps_advice(spp, needed)}", e.time, e.period) from None
+        runs.append(result)
+        if result.interrupted:
             interrupted = True
             break
     partial = interrupted  # some values, a direction or the Lyapunov exponents are missing
-    b0 = build(values[:1]).points[0].mesh_b
-    ds = sweep_dataset(runs, b0)
+    b_first = first.families["helical_mesh"].per_point["b"]
+    b = np.stack([build.specs[float(v)].families["helical_mesh"].per_point["b"] if float(v) in build.specs
+                  else b_first for v in values])  # (value, helix): the backlash may be the swept parameter
+    ds = sweep_dataset(runs, helices, b)
     ds.value.attrs.update({"long_name": par.label, "units": par.unit})
     ds.attrs.update({
-        "parameter": par.name, "paths": ",".join(par.paths), "symbol": "omega_e" if par.name == "frequency" else par.name,
+        "train": first.name, "parameter": par.name, "paths": ",".join(par.paths),
+        "symbol": "omega_e" if par.name == "frequency" else par.name,
         "steps_per_period": spp, "transient_periods": transient_periods, "recorded_periods": recorded_periods,
-        "samples_per_period": samples_per_period, "lanes": lanes, "config_toml": config_to_toml(config, comments=False),
+        "samples_per_period": samples_per_period, "lanes": lanes, "config_toml": run.to_toml(comments=False),
         "interrupted": int(interrupted), "partial": int(partial), "directions_requested": ",".join(directions),
     })
     return BifurcationResult(ds)

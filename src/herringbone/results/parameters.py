@@ -1,23 +1,39 @@
-"""Study parameters of the gear model: short names for configuration paths, and batch builders.
+"""Study parameters of a gear train: short names for configuration paths, and batch builders.
 
-The paper's parameter studies vary the excitation frequency, torque, mesh damping,
-backlash, mean mesh stiffness and bearing damping. Each short name maps to one or
-more dotted configuration paths (the bearing damping sets both bearing types); any
-other dotted path of the configuration works too.
+The paper's parameter studies vary the excitation frequency, torque, mesh damping, backlash,
+mean mesh stiffness and bearing damping. Each short name maps to one or more dotted paths of the
+configuration, which depend on its format (:class:`~herringbone.config.run.RunConfig`):
+
+=================  =================================  ==============================================
+short name         flat configuration (``paper``)     train (``two-stage`` ...): every element
+=================  =================================  ==============================================
+frequency          excitation.frequency_ratio         excitation.frequency_ratio
+torque             load.input_torque_Nm               load.input_torque_Nm
+mean_load          load.mean_load                     load.mean_load
+mesh_damping       mesh.damping_ratio                 meshes.*.damping_ratio
+backlash           mesh.half_backlash_um              meshes.*.half_backlash_um
+mesh_stiffness     stiffness.scale                    meshes.*.stiffness_scale
+bearing_damping    bearings.A/B.damping_ratio         ball_bearings.*.damping_ratio,
+                                                      roller_bearings.*.damping_ratio (those present)
+te_amplitude       mesh.te_amplitude_um               meshes.*.te_amplitude_um
+=================  =================================  ==============================================
+
+Any other dotted path of the configuration works too (for a train, an element's name or ``*``
+for every element of a table: ``meshes.stage1.damping_ratio``, ``ball_bearings.*.clearance_um``).
 """
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import HerringboneConfig, parameter_paths, with_values
+from ..config.run import RunConfig, as_run_config
 from ..errors import ConfigError
-from ..systems.gear import GearBatch, gear_batch
-from ..systems.statics import static_equilibrium
 
-__all__ = ["STUDY_PARAMETERS", "StudyParameter", "resolve_parameter", "gear_builder", "static_initial"]
+__all__ = ["STUDY_PARAMETERS", "TRAIN_PARAMETERS", "StudyParameter", "resolve_parameter", "configs_for",
+           "train_builder", "static_initial"]
 
 
 @dataclass(frozen=True)
@@ -30,6 +46,7 @@ class StudyParameter:
     unit: str
 
 
+#: Short names of the flat configuration (the paper's sections).
 STUDY_PARAMETERS = {
     "frequency": StudyParameter("frequency", ("excitation.frequency_ratio",), "excitation frequency omega_e", "1"),
     "torque": StudyParameter("torque", ("load.input_torque_Nm",), "input torque T_p", "N m"),
@@ -43,45 +60,96 @@ STUDY_PARAMETERS = {
     "te_amplitude": StudyParameter("te_amplitude", ("mesh.te_amplitude_um",), "TE amplitude e", "um"),
 }
 
+#: The same short names for a train (every mesh, every bearing); bearing_damping keeps the tables present.
+TRAIN_PARAMETERS = {
+    "frequency": STUDY_PARAMETERS["frequency"],
+    "torque": STUDY_PARAMETERS["torque"],
+    "mean_load": STUDY_PARAMETERS["mean_load"],
+    "mesh_damping": StudyParameter("mesh_damping", ("meshes.*.damping_ratio",), "mesh damping ratio xi_m", "1"),
+    "backlash": StudyParameter("backlash", ("meshes.*.half_backlash_um",), "half backlash b_m", "um"),
+    "mesh_stiffness": StudyParameter("mesh_stiffness", ("meshes.*.stiffness_scale",),
+                                     "mean mesh stiffness / reference", "1"),
+    "bearing_damping": StudyParameter("bearing_damping", ("ball_bearings.*.damping_ratio",
+                                                          "roller_bearings.*.damping_ratio"),
+                                      "bearing damping ratio xi_b", "1"),
+    "te_amplitude": StudyParameter("te_amplitude", ("meshes.*.te_amplitude_um",), "TE amplitude e", "um"),
+}
 
-def resolve_parameter(name: str) -> StudyParameter:
-    """A short study name (see :data:`STUDY_PARAMETERS`) or any dotted configuration path."""
-    if name in STUDY_PARAMETERS:
-        return STUDY_PARAMETERS[name]
-    if name in parameter_paths():
+
+def _matches(pattern: str, paths: list[str]) -> bool:
+    """A path with ``*`` segments (any one element name) matches one of ``paths``."""
+    want = pattern.split(".")
+    return any(len(p) == len(want) and all(w in ("*", s) for w, s in zip(want, p))
+               for p in (q.split(".") for q in paths))
+
+
+def resolve_parameter(name: str, config=None) -> StudyParameter:
+    """A short study name or any dotted path of ``config``, as a :class:`StudyParameter`.
+
+    Parameters
+    ----------
+    name : str
+        A short name (see the module docstring) or a dotted configuration path.
+    config : RunConfig, HerringboneConfig or TrainConfig, optional
+        The configuration the parameter belongs to (its format decides the paths); default:
+        the flat format of the built-in ``paper`` configuration.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown name, with the closest valid names.
+    """
+    if config is None:
+        from ..config import parameter_paths
+
+        table, paths = STUDY_PARAMETERS, parameter_paths()
+    else:
+        run = as_run_config(config)
+        paths = run.paths()
+        table = STUDY_PARAMETERS if run.flat is not None else TRAIN_PARAMETERS
+    if name in table:
+        par = table[name]
+        present = tuple(p for p in par.paths if _matches(p, paths))
+        if present:
+            return par if present == par.paths else StudyParameter(par.name, present, par.label, par.unit)
+        raise ConfigError([f"--param '{name}': this configuration has no {', '.join(par.paths)} "
+                           "(no element of that kind)"], "parameter")
+    if name in paths or ("*" in name and _matches(name, paths)):
         return StudyParameter(name, (name,), name, "")
-    import difflib
-
-    options = list(STUDY_PARAMETERS) + parameter_paths()
-    close = difflib.get_close_matches(name, options, n=3, cutoff=0.5)
+    close = difflib.get_close_matches(name, list(table) + paths, n=3, cutoff=0.5)
     hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
     raise ConfigError([f"--param '{name}' is not a study parameter or configuration path{hint} "
-                       f"(short names: {', '.join(STUDY_PARAMETERS)})"], "parameter")
+                       f"(short names: {', '.join(table)})"], "parameter")
 
 
-def configs_for(config: HerringboneConfig, parameter: StudyParameter, values) -> list[HerringboneConfig]:
+def configs_for(config, parameter: StudyParameter, values) -> list[RunConfig]:
     """One validated configuration per value (a bad value gives a ConfigError naming the field)."""
-    return [with_values(config, {p: float(v) for p in parameter.paths}) for v in np.asarray(values, dtype=float)]
+    run = as_run_config(config)
+    return [run.with_values({p: float(v) for p in parameter.paths}) for v in np.asarray(values, dtype=float)]
 
 
-def gear_builder(config: HerringboneConfig, parameter: StudyParameter):
-    """``build(values) -> GearBatch`` for :func:`herringbone.analysis.bifurcation.sweep`."""
+def train_builder(config, parameter: StudyParameter):
+    """``build(values) -> TrainBatch`` for :func:`herringbone.analysis.bifurcation.sweep`.
+
+    The specs are cached by value; ``build.specs`` is that cache ({value: DynamicsSpec}).
+    """
+    from ..systems.train_batch import train_batch
+
+    run = as_run_config(config)
     cache: dict[float, object] = {}
 
-    def build(values) -> GearBatch:
-        from ..model.assembly import build_model
-        from ..model.nondim import nondimensionalise
+    def build(values):
+        new = [float(v) for v in values if float(v) not in cache]
+        for v, cfg in zip(new, configs_for(run, parameter, new)):
+            cache[v] = cfg.spec()
+        return train_batch([cache[float(v)] for v in values])
 
-        pts = []
-        for v, cfg in zip(values, configs_for(config, parameter, values)):
-            if float(v) not in cache:
-                cache[float(v)] = nondimensionalise(build_model(cfg))
-            pts.append(cache[float(v)])
-        return gear_batch(pts)
-
+    build.specs = cache
     return build
 
 
-def static_initial(system: GearBatch) -> np.ndarray:
-    """Static equilibrium of every point, shape (48, P): the cold start of a sweep lane."""
-    return np.stack([static_equilibrium(m).state for m in system.points], axis=1)
+def static_initial(system) -> np.ndarray:
+    """Static equilibrium of every point of a TrainBatch, shape (2 n_dof, P): the cold start of a sweep lane."""
+    from ..analysis.pipeline import static_start
+
+    return static_start(system.specs)

@@ -1,33 +1,38 @@
 """The nonlinear view of one operating point: phase portrait, Poincaré section, spectrum, wavelet map, regime.
 
-:func:`response` integrates the gear model to its steady state and returns a
-:class:`ResponseResult` with the mesh deflections of both lines sampled finely over
-the recorded periods, their stroboscopic (Poincaré) samples, amplitude spectra over an
-integer number of excitation periods (frequency in cycles per unit tau and in orders
-of the excitation), wavelet maps, the largest Lyapunov exponent, the 0-1 test, and the
-motion and contact regimes (the paper's Figs. 14, 15, 18 and 19).
+:func:`response` integrates a gear train (any :class:`~herringbone.config.run.RunConfig`: the flat
+``paper`` configuration or a train preset) to its steady state and returns a
+:class:`ResponseResult` whose dataset has, for every helix (coordinate ``helix``, the helix names:
+``main.1`` and ``main.2`` for the paper's herringbone, ``stage1.1`` ... for the two-stage reducer):
+
+* ``delta`` (helix, tau) and ``velocity`` (helix, tau): the dimensionless mesh deflection
+  x = delta/L and its rate dx/dtau, finely sampled over the recorded periods;
+* ``poincare`` (helix, strobe, coord): their stroboscopic samples at psi = 2 pi k;
+* ``spectrum`` (helix, frequency): amplitude spectra over an integer number of excitation periods
+  (frequency in cycles per unit tau, coordinate ``order`` in orders of the excitation);
+* ``wavelet`` (helix, wavelet_frequency, wavelet_tau): Morlet wavelet maps;
+* ``contact`` (helix): the contact regime, ``half_backlash`` (helix): b/L;
+
+and in its attributes the motion class (``regime``, ``motion_kind``, ``period``), the largest
+Lyapunov exponent, the 0-1 test and the scales (the paper's Figs. 14, 15, 18 and 19).
 """
 
 from __future__ import annotations
-
 
 import numpy as np
 import xarray as xr
 
 from ..analysis.chaos01 import zero_one_test
-from ..analysis.classify import classify_motion, contact_regime
-from ..analysis.lyapunov import largest_lyapunov
+from ..analysis.classify import contact_regime
+from ..analysis.pipeline import (Collector, PipelineSettings, evaluate_batch, helix_names, mesh_observables,
+                                 pick_element, static_start)
 from ..analysis.poincare import section_crossings
 from ..analysis.spectra import amplitude_spectrum
 from ..analysis.wavelet import wavelet_map
-from .base import DatasetResult
-from ..config import HerringboneConfig, config_to_toml
+from ..config.run import RunConfig, as_run_config
 from ..errors import SimulationDiverged
-from ..integrate.fixed_step import ProgressCallback, Trajectory, integrate_rk4
-from ..model.assembly import build_model
-from ..model.nondim import nondimensionalise
-from ..systems.gear import gear_batch
-from ..systems.statics import static_equilibrium
+from ..integrate.fixed_step import ProgressCallback, Trajectory
+from .base import DatasetResult
 from .simulation import divergence_message
 
 __all__ = ["ResponseResult", "response", "response_batch", "MIN_PARTIAL_PERIODS"]
@@ -52,24 +57,36 @@ class ResponseResult(DatasetResult):
         """Stopped by Ctrl-C: the dataset holds what was finished (``attrs["partial"]``, ``attrs["periods_done"]``)."""
         return bool(self.dataset.attrs.get("interrupted", 0))
 
-    def dominant_frequencies(self, line: int = 1, n: int = 3) -> list[tuple[float, float]]:
-        """The n largest spectral peaks of line ``line``: (frequency [cycles per unit tau], amplitude)."""
+    @property
+    def helices(self) -> list[str]:
+        """Helix names (the ``helix`` coordinate)."""
+        return [str(h) for h in self.dataset.helix.values]
+
+    def contact(self) -> dict[str, str]:
+        """Helix name -> contact regime."""
+        return {h: str(c) for h, c in zip(self.helices, self.dataset.contact.values)}
+
+    def dominant_frequencies(self, helix=None, n: int = 3) -> list[tuple[float, float]]:
+        """The n largest spectral peaks of ``helix`` (a name or a 1-based position; default the first):
+        (frequency [cycles per unit tau], amplitude)."""
         from ..analysis.spectra import Spectrum
 
-        sp = Spectrum(frequency=self.dataset.frequency.values, amplitude=self.dataset.spectrum.sel(line=line).values)
+        h = pick_element(self.helices, helix)
+        sp = Spectrum(frequency=self.dataset.frequency.values, amplitude=self.dataset.spectrum.sel(helix=h).values)
         pk = sp.peaks(n=n)
         return list(zip(np.asarray(pk.frequency).tolist(), np.asarray(pk.amplitude).tolist()))
 
-    def section(self, line: int = 1, level: float | None = None, direction: int = +1) -> np.ndarray:
-        """Poincaré section on the surface delta_line = level (default: the mean), crossing upward.
+    def section(self, helix=None, level: float | None = None, direction: int = +1) -> np.ndarray:
+        """Poincaré section on the surface delta = level (default: the mean) of ``helix``, crossing upward.
 
-        Returns the crossings as an array (n, 2) of (delta, delta') of that line, located by
+        Returns the crossings as an array (n, 2) of (delta, delta') of that helix, located by
         cubic Hermite interpolation of the finely sampled trajectory.
         """
         ds = self.dataset
         tau = ds.tau.values
-        x = ds.delta.sel(line=line).values
-        v = ds.velocity.sel(line=line).values
+        h = pick_element(self.helices, helix)
+        x = ds.delta.sel(helix=h).values
+        v = ds.velocity.sel(helix=h).values
         a = np.gradient(v, tau)
         level = float(x.mean()) if level is None else level
         Y = np.stack([x, v], axis=1)
@@ -78,28 +95,29 @@ class ResponseResult(DatasetResult):
         return np.asarray(c.Y)
 
     def plot_overview(self, **kwargs):
-        """Time history, phase portrait, Poincaré section and spectrum of both lines (Figs. 14, 18)."""
+        """Time history, phase portrait, Poincaré section and spectrum of every helix (Figs. 14, 18)."""
         from ..plotting.response import plot_response_overview
 
         return plot_response_overview(self.dataset, **kwargs)
 
     def plot_wavelet(self, **kwargs):
-        """Wavelet time-frequency maps of both lines (Figs. 15, 19)."""
+        """Wavelet time-frequency maps of every helix (Figs. 15, 19)."""
         from ..plotting.response import plot_wavelet
 
         return plot_wavelet(self.dataset, **kwargs)
 
 
-def response(config: HerringboneConfig, **kwargs) -> ResponseResult:
+def response(config, **kwargs) -> ResponseResult:
     """Steady-state response and its nonlinear diagnostics at one operating point.
 
-    See :func:`response_batch` for the parameters.
+    ``config``: a RunConfig, HerringboneConfig or TrainConfig. See :func:`response_batch` for the
+    parameters.
     """
     return response_batch([config], **kwargs)[0]
 
 
 def response_batch(
-    configs: list[HerringboneConfig],
+    configs: list,
     *,
     transient_periods: int | None = None,
     recorded_periods: int = 200,
@@ -111,14 +129,14 @@ def response_batch(
     progress: ProgressCallback | None = None,
     keep_partial: bool = False,
 ) -> list[ResponseResult]:
-    """Steady-state responses of several operating points, integrated together in one batch.
+    """Steady-state responses of several operating points of one train, integrated together in one batch.
 
     Parameters
     ----------
-    configs : list of HerringboneConfig
-        Operating points; they may differ in any per-point parameter (torque, damping,
-        backlash, stiffness, frequency ...), not in the phase structure of the
-        excitation (see :mod:`herringbone.systems.gear`).
+    configs : list of RunConfig (or HerringboneConfig, TrainConfig)
+        Operating points of one train; they may differ in any per-point parameter (torque,
+        damping, backlash, stiffness, frequency ...), not in the phase structure of the
+        excitation (see :mod:`herringbone.systems.train_batch`).
     transient_periods : int, optional
         Default: the first configuration's ``integration.transient_periods``.
     recorded_periods : int
@@ -139,108 +157,99 @@ def response_batch(
         (at least :data:`MIN_PARTIAL_PERIODS`, else KeyboardInterrupt propagates);
         interrupted while computing the Lyapunov exponent, from every recorded period,
         without the exponent (NaN). Finished runs have ``interrupted = partial = 0``.
+
+    Raises
+    ------
+    SimulationDiverged
+        If an operating point diverges (the message names it and the step to try).
     """
-    cfg0 = configs[0]
-    dms = [nondimensionalise(build_model(c)) for c in configs]
-    spp = steps_per_period or cfg0.integration.steps_per_period
-    n_tr = cfg0.integration.transient_periods if transient_periods is None else transient_periods
+    from ..systems.train_batch import train_batch
+
+    runs = [as_run_config(c) for c in configs]
+    specs = [r.spec() for r in runs]
+    integ = runs[0].integration
+    spp = steps_per_period or integ.steps_per_period
+    n_tr = integ.transient_periods if transient_periods is None else transient_periods
     if spp % samples_per_period:
         raise ValueError(f"samples_per_period = {samples_per_period} must divide steps_per_period = {spp}")
-    batch = gear_batch(dms)
-    eqs = [static_equilibrium(dm) for dm in dms]
-    y0 = np.stack([eq.state for eq in eqs], axis=1)
-    traj = integrate_rk4(batch, y0, steps_per_period=spp, transient_periods=n_tr,
-                         recorded_periods=recorded_periods, record_every=spp // samples_per_period, progress=progress)
-    for p in range(batch.size):
-        if traj.diverged_at[p] >= 0:
-            one = Trajectory(psi=traj.psi, y=traj.y[:, :, p:p + 1], diverged_at=traj.diverged_at[p:p + 1],
-                             steps_per_period=spp, success=False, message=traj.message)
-            msg, t, period = divergence_message(dms[p], one, spp, eqs[p])
-            raise SimulationDiverged(f"operating point {p}: {msg}", t, period)
-    interrupted = traj.interrupted
+    settings = PipelineSettings(spp, n_tr, recorded_periods, samples_per_period, lyapunov_periods)
+    batch = train_batch(specs)
+    col = Collector(lambda psi, Y: mesh_observables(batch, psi, Y), samples_per_period, keep=True)
+    run = evaluate_batch(batch, static_start(specs), settings, col, lyapunov="unsettled" if lyapunov else "none",
+                         progress=progress)
+    for p in np.flatnonzero(run.diverged):
+        one = Trajectory(psi=np.zeros(0), y=np.zeros((0, batch.n_state, 1)),
+                         diverged_at=run.status.diverged_at[p:p + 1], steps_per_period=spp, success=False,
+                         message="diverged")
+        msg, t, period = divergence_message(specs[p], one, spp)
+        raise SimulationDiverged(f"operating point {p}: {msg}", t, period)
     periods_done = n_tr + recorded_periods
-    psi, y = traj.psi, traj.y
-    if interrupted:
-        done_rec = max(0, traj.periods_done - n_tr)
+    if run.status.interrupted:
+        done_rec = max(0, run.status.periods_done - n_tr)
         if not keep_partial or done_rec < MIN_PARTIAL_PERIODS:
             raise KeyboardInterrupt
         periods_done = n_tr + done_rec
-        psi, y = psi[:done_rec * samples_per_period], y[:done_rec * samples_per_period]
-    obs = batch.observe(psi, y)
-    lam = np.full(batch.size, np.nan)
-    lam_err = np.full(batch.size, np.nan)
-    strobe = slice(samples_per_period - 1, None, samples_per_period)
-    pts_all, atol_all = [], []
-    for p in range(batch.size):
-        pts = np.stack([obs["delta1"][strobe, p], obs["ddelta1"][strobe, p], obs["delta2"][strobe, p],
-                        obs["ddelta2"][strobe, p]], axis=1)
-        span = np.array([np.ptp(obs[k][:, p]) for k in ("delta1", "ddelta1", "delta2", "ddelta2")])
-        pts_all.append(pts)
-        atol_all.append(1e-4 * float(span.max()) + 1e-12)  # relative to the attractor size (see analysis.bifurcation)
-    motions = [classify_motion(pts, atol=a) for pts, a in zip(pts_all, atol_all)]
-    todo = [p for p, m in enumerate(motions) if m.kind != "periodic"]
-    r = None
-    if lyapunov and todo and not interrupted:
-        sub = batch.take(todo)
-        try:
-            r = largest_lyapunov(sub, np.ascontiguousarray(y[-1][:, todo]), steps_per_period=spp,
-                                 periods=lyapunov_periods)
-        except KeyboardInterrupt:
-            if not keep_partial:
-                raise
-            interrupted = True
-    if r is not None:
-        for j, p in enumerate(todo):
-            lam[p], lam_err[p] = float(r.per_period[j]), float(r.error[j] * sub.period[j])
-            motions[p] = classify_motion(pts_all[p], lyapunov=lam[p], lyapunov_error=lam_err[p], atol=atol_all[p])
+    elif run.interrupted and not keep_partial:
+        raise KeyboardInterrupt
+    psi, obs = col.records()
+    poincare = col.poincare()
     results = []
-    for p, (dm, cfg) in enumerate(zip(dms, configs)):
-        res = _response_dataset(dm, cfg, psi, obs, p, motions[p], lam[p], lam_err[p], pts_all[p],
-                                samples_per_period, wavelet_periods, spp, n_tr, recorded_periods)
-        res.dataset.attrs.update({"interrupted": int(interrupted), "partial": int(interrupted),
+    for p, (spec, cfg) in enumerate(zip(specs, runs)):
+        res = _response_dataset(spec, cfg, psi, obs, poincare, p, run, settings, wavelet_periods)
+        res.dataset.attrs.update({"interrupted": int(run.interrupted), "partial": int(run.interrupted),
                                   "periods_done": int(periods_done)})
         results.append(res)
     return results
 
 
-def _response_dataset(dm, config, psi, obs, p, motion, lam, lam_err, pts, samples_per_period, wavelet_periods, spp,
-                      n_tr, recorded_periods) -> ResponseResult:
-    tau = psi / dm.omega
+def _response_dataset(spec, config: RunConfig, psi, obs, poincare, p, run, settings: PipelineSettings,
+                      wavelet_periods: int) -> ResponseResult:
+    spp_rec = settings.samples_per_period
+    names = list(helix_names(spec))
+    motion, lam, lam_err = run.motion[p], float(run.lyapunov[p]), float(run.lyapunov_error[p])
+    tau = psi / spec.omega
     dtau = tau[1] - tau[0]
-    delta = np.stack([obs["delta1"][:, p], obs["delta2"][:, p]])
-    vel = np.stack([obs["ddelta1"][:, p], obs["ddelta2"][:, p]])
-    f_exc = dm.omega / (2 * np.pi)
-    spec = amplitude_spectrum(delta, dtau, detrend=True)
+    delta = np.stack([obs[f"delta.{h}"][:, p] for h in names])
+    vel = np.stack([obs[f"ddelta.{h}"][:, p] for h in names])
+    pts = np.stack([np.stack([poincare[f"delta.{h}"][p], poincare[f"ddelta.{h}"][p]], axis=1) for h in names])
+    f_exc = spec.omega / (2 * np.pi)
+    spec_amp = amplitude_spectrum(delta, dtau, detrend=True)
     f_max = min(0.5 / dtau, 4.0 * f_exc)
-    keep = spec.frequency <= f_max
-    n_w = min(len(tau), wavelet_periods * samples_per_period)
+    keep = spec_amp.frequency <= f_max
+    n_w = min(len(tau), wavelet_periods * spp_rec)
     wfreq = np.geomspace(f_exc / 20, min(3.0 * f_exc, 0.45 / dtau), 160)
-    wmaps = [wavelet_map(delta[i, -n_w:], dtau, wfreq, t0=tau[-n_w]) for i in range(2)]
-    k01 = zero_one_test(pts[:, 0]).K if len(pts) >= 200 else np.nan
-    contact = [str(np.asarray(contact_regime(delta[i].min(), delta[i].max(), dm.mesh_b[i]))) for i in range(2)]
+    wmaps = [wavelet_map(delta[i, -n_w:], dtau, wfreq, t0=tau[-n_w]) for i in range(len(names))]
+    k01 = zero_one_test(pts[0, :, 0]).K if pts.shape[1] >= 200 else np.nan
+    b = spec.families["helical_mesh"].per_point["b"]
+    contact = [str(np.asarray(contact_regime(delta[i].min(), delta[i].max(), b[i]))) for i in range(len(names))]
     ds = xr.Dataset(
         {
-            "delta": (("line", "tau"), delta, {"long_name": "dimensionless mesh deflection x_n", "units": "1"}),
-            "velocity": (("line", "tau"), vel, {"long_name": "dimensionless mesh velocity dx_n/dtau", "units": "1"}),
-            "poincare": (("line", "strobe", "coord"), np.stack([pts[:, :2], pts[:, 2:]]),
-                         {"long_name": "stroboscopic samples (x_n, dx_n/dtau) at psi = 2 pi k"}),
-            "spectrum": (("line", "frequency"), spec.amplitude[:, keep],
-                         {"long_name": "single-sided amplitude spectrum of x_n", "units": "1"}),
-            "wavelet": (("line", "wavelet_frequency", "wavelet_tau"), np.stack([w.amplitude for w in wmaps]),
-                        {"long_name": "Morlet wavelet amplitude of x_n", "units": "1"}),
+            "delta": (("helix", "tau"), delta,
+                      {"long_name": "dimensionless mesh deflection x = delta/L", "units": "1"}),
+            "velocity": (("helix", "tau"), vel, {"long_name": "dimensionless mesh velocity dx/dtau", "units": "1"}),
+            "poincare": (("helix", "strobe", "coord"), pts,
+                         {"long_name": "stroboscopic samples (x, dx/dtau) at psi = 2 pi k"}),
+            "spectrum": (("helix", "frequency"), spec_amp.amplitude[:, keep],
+                         {"long_name": "single-sided amplitude spectrum of x", "units": "1"}),
+            "wavelet": (("helix", "wavelet_frequency", "wavelet_tau"), np.stack([w.amplitude for w in wmaps]),
+                        {"long_name": "Morlet wavelet amplitude of x", "units": "1"}),
+            "contact": (("helix",), np.array(contact, dtype=str),
+                        {"long_name": "contact regime: no separation, single-sided or back-side impacts"}),
+            "half_backlash": (("helix",), np.asarray(b, dtype=float), {"long_name": "half backlash b/L", "units": "1"}),
         },
         coords={
-            "line": [1, 2],
-            "tau": ("tau", tau, {"units": "1", "long_name": "dimensionless time"}),
-            "strobe": np.arange(pts.shape[0]),
-            "coord": ["x_n", "dx_n"],
-            "frequency": ("frequency", spec.frequency[keep], {"units": "cycles per unit tau"}),
-            "order": ("frequency", spec.frequency[keep] / f_exc, {"long_name": "frequency / excitation frequency"}),
+            "helix": ("helix", names, {"long_name": "helix (element name)"}),
+            "tau": ("tau", tau, {"units": "1", "long_name": "dimensionless time omega_n t"}),
+            "strobe": np.arange(pts.shape[1]),
+            "coord": ["x", "dx"],
+            "frequency": ("frequency", spec_amp.frequency[keep], {"units": "cycles per unit tau"}),
+            "order": ("frequency", spec_amp.frequency[keep] / f_exc, {"long_name": "frequency / excitation frequency"}),
             "wavelet_frequency": ("wavelet_frequency", wfreq, {"units": "cycles per unit tau"}),
             "wavelet_tau": ("wavelet_tau", tau[-n_w:]),
         },
         attrs={
-            "frequency_ratio": dm.omega,
+            "train": spec.name,
+            "frequency_ratio": spec.omega,
             "excitation_frequency": f_exc,
             "regime": motion.label,
             "motion_kind": motion.kind,
@@ -248,15 +257,13 @@ def _response_dataset(dm, config, psi, obs, p, motion, lam, lam_err, pts, sample
             "lyapunov_per_period": lam,
             "lyapunov_error": lam_err,
             "zero_one_K": k01,
-            "contact_line1": contact[0],
-            "contact_line2": contact[1],
-            "half_backlash": float(dm.mesh_b[0]),
-            "omega_n_rad_s": dm.omega_n,
-            "length_scale_m": dm.length,
-            "steps_per_period": spp,
-            "transient_periods": n_tr,
-            "recorded_periods": recorded_periods,
-            "config_toml": config_to_toml(config, comments=False),
+            "omega_n_rad_s": spec.scales.omega_n,
+            "length_scale_m": spec.scales.length,
+            "force_scale_N": spec.scales.force,
+            "steps_per_period": settings.steps_per_period,
+            "transient_periods": settings.transient_periods,
+            "recorded_periods": settings.recorded_periods,
+            "config_toml": config.to_toml(comments=False),
         },
     )
     return ResponseResult(ds)

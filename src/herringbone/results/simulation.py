@@ -1,10 +1,11 @@
-"""Time-domain simulation of one operating point and its labelled result.
+"""Time-domain simulation of one operating point of a gear train and its labelled result.
 
-:func:`simulate` builds the model from a configuration, starts from the static
-equilibrium, integrates with the compiled RK4 (or DOP853), and returns a
-:class:`SimulationResult` wrapping an :class:`xarray.Dataset` in SI units with the
-dimensionless mesh quantities alongside (units in ``attrs``, the full configuration in
-the dataset's ``attrs["config_toml"]``).
+:func:`simulate` builds the train (:class:`~herringbone.config.run.RunConfig`, any preset or
+file), starts from the static equilibrium, integrates with the compiled RK4 (or DOP853 on the
+same compiled right-hand side), and returns a :class:`SimulationResult` wrapping an
+:class:`xarray.Dataset` in SI units, every quantity named by element (DOF names, helix and
+bearing names as coordinates; units in ``attrs``; the full configuration in
+``attrs["config_toml"]``). The variables are listed in :func:`state_dataset`.
 """
 
 from __future__ import annotations
@@ -12,19 +13,19 @@ from __future__ import annotations
 import json
 import logging
 import math
+import tomllib
 
 import numpy as np
 import xarray as xr
 
 from .base import DatasetResult
-from ..config import HerringboneConfig, config_to_toml
+from ..config.run import RunConfig, as_run_config
 from ..errors import ConfigError, SimulationDiverged
 from ..integrate.fixed_step import ProgressCallback, Trajectory, integrate_dop853, integrate_rk4
-from ..kernels import reference
-from ..model.assembly import BEARING_NODES, DOF_NAMES, GEAR_DOFS, HerringboneModel, build_model
-from ..model.nondim import DimensionlessModel, nondimensionalise
-from ..systems.gear import gear_batch
-from ..systems.statics import StaticEquilibrium, static_equilibrium
+from ..model.elements import helical_mesh
+from ..model.spec import DynamicsSpec
+from ..systems.train_batch import train_batch
+from ..systems.train_statics import TrainEquilibrium, static_equilibrium
 
 __all__ = ["SimulationResult", "simulate", "state_dataset", "divergence_message", "steps_needed",
            "suggested_steps_advice", "max_steps_per_period"]
@@ -32,102 +33,191 @@ __all__ = ["SimulationResult", "simulate", "state_dataset", "divergence_message"
 log = logging.getLogger(__name__)
 
 
-def _dof_units() -> list[str]:
-    return ["rad" if name.startswith("theta") else "m" for name in DOF_NAMES]
+def _dof_units(spec: DynamicsSpec) -> list[str]:
+    return ["rad" if name.endswith(".theta") else "m" for name in spec.dof_names]
 
 
-def state_dataset(model: HerringboneModel, dm: DimensionlessModel, psi: np.ndarray, y: np.ndarray) -> xr.Dataset:
-    """Labelled physical quantities of recorded dimensionless states.
+def _mesh_variables(spec: DynamicsSpec, psi, q, v, outputs) -> dict:
+    """The per-helix variables (time, helix) in SI and the paper's dimensionless pair."""
+    blk = spec.families.get(helical_mesh.FAMILY)
+    if blk is None:
+        return {}
+    sc = spec.scales
+    mesh = outputs[helical_mesh.FAMILY]
+    _, rate = helical_mesh.dynamic_deflections(blk, psi, q, v, spec.omega)
+    delta = mesh["mesh_deflection"]
+    dims = ("time", "helix")
+    return {
+        "mesh_deflection": (dims, delta.T * sc.length,
+                            {"long_name": "mesh deflection delta = G q - e0 - e(t) of each helix", "units": "m"}),
+        "mesh_velocity": (dims, rate.T * sc.length * sc.omega_n,
+                          {"long_name": "mesh deflection rate d delta/dt", "units": "m/s"}),
+        "mesh_deflection_nd": (dims, delta.T,
+                               {"long_name": "dimensionless mesh deflection x_n = delta/L", "units": "1"}),
+        "mesh_velocity_nd": (dims, rate.T, {"long_name": "dimensionless mesh velocity dx_n/dtau", "units": "1"}),
+        "mesh_force": (dims, mesh["mesh_force"].T * sc.force,
+                       {"long_name": "dynamic mesh force F = k(t) g(delta) + c d delta/dt of each helix "
+                                     "(elastic plus damping; positive pushes the teeth apart)", "units": "N"}),
+        "mesh_stiffness": (dims, helical_mesh.stiffness(blk, psi).T * sc.k_ref,
+                           {"long_name": "time-varying mesh stiffness k(t) of each helix", "units": "N/m"}),
+        "dynamic_te": (dims, mesh["dynamic_te"].T * sc.length,
+                       {"long_name": "dynamic transmission error G q: displacement of the driver relative to the "
+                                     "driven gear along the helix's normal (delta + e0 + e(t))", "units": "m"}),
+    }
+
+
+def mesh_helices(spec: DynamicsSpec) -> dict[str, list[int]]:
+    """Mesh name -> positions of its helices in the helical-mesh block (one, or two for a herringbone mesh)."""
+    blk = spec.families.get(helical_mesh.FAMILY)
+    names = list(blk.names) if blk is not None else []
+    return {m: [k for k, h in enumerate(names) if h == m or h.rsplit(".", 1)[0] == m]
+            for m in spec.info.get("meshes", {})}
+
+
+def _per_mesh_variables(spec: DynamicsSpec, data: dict) -> tuple[dict, list[str]]:
+    """``mesh_total_force`` and ``mesh_te`` (time, mesh), and the helices' ``load_share`` (time, helix)."""
+    if "mesh_force" not in data:
+        return {}, []
+    groups = mesh_helices(spec)
+    force, te = data["mesh_force"][1], data["dynamic_te"][1]  # (time, helix)
+    total = np.stack([force[:, idx].sum(axis=1) for idx in groups.values()], axis=1)
+    mean_te = np.stack([te[:, idx].mean(axis=1) for idx in groups.values()], axis=1)
+    share = np.full_like(force, np.nan)
+    for m, idx in enumerate(groups.values()):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            share[:, idx] = np.where(total[:, m:m + 1] != 0.0, force[:, idx] / total[:, m:m + 1], np.nan)
+    return {
+        "mesh_total_force": (("time", "mesh"), total,
+                             {"long_name": "normal force of each mesh: the sum over its helices", "units": "N"}),
+        "mesh_te": (("time", "mesh"), mean_te,
+                    {"long_name": "dynamic transmission error of each mesh: the mean of its helices' G q (the "
+                                  "axial parts of a herringbone pair's two helices cancel)", "units": "m"}),
+        "load_share": (("time", "helix"), share,
+                       {"long_name": "share of its mesh's normal force that each helix carries (NaN where the "
+                                     "mesh carries none)", "units": "1"}),
+    }, list(groups)
+
+
+def _bearing_variables(spec: DynamicsSpec, outputs) -> tuple[dict, list[str], list[str]]:
+    """``bearing_force`` (time, bearing, component) of every family reporting one, and the bearing names."""
+    forces, names, kinds = [], [], []
+    for fam, out in outputs.items():
+        if "bearing_force" in out:
+            forces.append(out["bearing_force"])
+            names.extend(spec.families[fam].names)
+            kinds.extend([fam] * len(spec.families[fam]))
+    if not forces:
+        return {}, [], []
+    f = np.concatenate(forces, axis=0)  # (n_brg, 2, N)
+    return {"bearing_force": (("time", "bearing", "component"), np.moveaxis(f, -1, 0) * spec.scales.force,
+                              {"long_name": "bearing reaction: the force the shaft node exerts on the bearing "
+                                            "(minus the force on the node)", "units": "N"})}, names, kinds
+
+
+def state_dataset(spec: DynamicsSpec, psi: np.ndarray, y: np.ndarray) -> xr.Dataset:
+    """Labelled physical quantities of recorded dimensionless states of a train.
 
     Parameters
     ----------
-    psi : ndarray (n,)
-        Excitation phases of the records.
-    y : ndarray (n, 48)
-        Dimensionless states.
+    spec : DynamicsSpec
+    psi : ndarray (N,)
+        Reference-mesh phases of the records.
+    y : ndarray (N, 2 n_dof)
+        Dimensionless states (q, dq/dtau).
+
+    Returns
+    -------
+    xarray.Dataset
+        Coordinates ``time`` [s], ``tau`` (omega_n t), ``dof`` (the spec's DOF names, e.g. ``g1.x``,
+        ``nA1.y``, ``g1.theta``) with ``dof_units``, ``helix`` (helix names, e.g. ``main.1``),
+        ``bearing`` (bearing names, with ``bearing_family``) and ``component`` (x, y). Variables:
+
+        * ``q`` (time, dof) [m or rad], ``qdot`` (time, dof) [m/s or rad/s]: DOF displacements and rates;
+        * ``mesh_deflection`` [m], ``mesh_velocity`` [m/s], ``mesh_force`` [N], ``mesh_stiffness`` [N/m],
+          ``dynamic_te`` [m], and the dimensionless ``mesh_deflection_nd``, ``mesh_velocity_nd``,
+          each (time, helix);
+        * ``mesh_total_force`` [N] and ``mesh_te`` [m] (time, mesh): the sum of a mesh's helix forces and the
+          mean of their dynamic TE (coordinate ``mesh``: mesh names); ``load_share`` (time, helix): each
+          helix's share of its mesh's force;
+        * ``bearing_force`` (time, bearing, component) [N].
     """
-    yt = np.asarray(y, dtype=float).T  # (48, n)
-    si = dm.to_si_state(yt)
-    delta_nd, rate_nd = reference.mesh_deflections(dm, psi, yt)
-    force_nd = reference.mesh_forces(dm, psi, yt)
-    fb_nd = reference.bearing_forces(dm, psi, yt)  # (4, 2, n)
-    scale_f = dm.k_ref * dm.length
-    tau = psi / dm.omega
-    time = tau / dm.omega_n
-    g = model.geometry
-    dte = np.stack(
-        [
-            g.lever1 * si[GEAR_DOFS[1][3]] - g.lever2 * si[GEAR_DOFS[2][3]],
-            g.lever1 * si[GEAR_DOFS[3][3]] - g.lever2 * si[GEAR_DOFS[4][3]],
-        ]
-    )
-    ds = xr.Dataset(
-        data_vars={
-            "q": (("time", "dof"), si[:24].T, {"long_name": "generalised coordinates", "units": "m or rad (see dof_units)"}),
-            "qdot": (("time", "dof"), si[24:].T, {"long_name": "generalised velocities", "units": "m/s or rad/s"}),
-            "mesh_deflection": (("time", "line"), delta_nd.T * dm.length,
-                                {"long_name": "mesh deflection delta_i = G_i q - e_i(t) (Eq. 1)", "units": "m"}),
-            "mesh_velocity": (("time", "line"), rate_nd.T * dm.length * dm.omega_n,
-                              {"long_name": "mesh deflection rate", "units": "m/s"}),
-            "mesh_deflection_nd": (("time", "line"), delta_nd.T,
-                                   {"long_name": "dimensionless mesh deflection x_n = delta/L", "units": "1"}),
-            "mesh_velocity_nd": (("time", "line"), rate_nd.T,
-                                 {"long_name": "dimensionless mesh velocity dx_n/dtau", "units": "1"}),
-            "mesh_force": (("time", "line"), force_nd.T * scale_f,
-                           {"long_name": "dynamic mesh force F_mi (Eq. 4)", "units": "N"}),
-            "mesh_stiffness": (("time", "line"), dm.kappa(psi).T * dm.k_ref,
-                               {"long_name": "time-varying mesh stiffness k_i(t) (Eq. 10)", "units": "N/m"}),
-            "dynamic_transmission_error": (("time", "line"), dte.T,
-                                           {"long_name": "torsional relative displacement along the line of action "
-                                            "r_b1 cos(beta_b) theta_1 - r_b2 cos(beta_b) theta_2", "units": "m"}),
-            "bearing_force": (("time", "bearing", "component"), np.moveaxis(fb_nd, -1, 0) * scale_f,
-                              {"long_name": "bearing reaction on the shaft node, reversed sign (Eq. 21)", "units": "N"}),
-        },
-        coords={
-            "time": ("time", time, {"units": "s", "long_name": "time"}),
-            "tau": ("time", tau, {"units": "1", "long_name": "dimensionless time omega_n t"}),
-            "dof": ("dof", list(DOF_NAMES)),
-            "dof_units": ("dof", _dof_units()),
-            "line": ("line", [1, 2], {"long_name": "mesh line (1: pair 1-2, right helix; 2: pair 3-4, left helix)"}),
-            "bearing": ("bearing", list(BEARING_NODES)),
-            "component": ("component", ["x", "y"]),
-        },
-    )
-    return ds
+    y = np.asarray(y, dtype=float).reshape(-1, 2 * spec.n_dof)
+    psi = np.asarray(psi, dtype=float)
+    n = spec.n_dof
+    q, v = y[:, :n].T, y[:, n:].T  # (n_dof, N)
+    sc = spec.scales
+    outputs = spec.observe_dynamic(psi, q, v)
+    tau = psi / spec.omega
+    data = {
+        "q": (("time", "dof"), spec.to_si(q).T,
+              {"long_name": "DOF displacements", "units": "m or rad (see dof_units)"}),
+        "qdot": (("time", "dof"), spec.to_si(v).T * sc.omega_n,
+                 {"long_name": "DOF velocities", "units": "m/s or rad/s (see dof_units)"}),
+        **_mesh_variables(spec, psi, q, v, outputs),
+    }
+    per_mesh, mesh_names = _per_mesh_variables(spec, data)
+    data.update(per_mesh)
+    brg, names, kinds = _bearing_variables(spec, outputs)
+    data.update(brg)
+    mesh = spec.families.get(helical_mesh.FAMILY)
+    coords = {
+        "time": ("time", tau / sc.omega_n, {"units": "s", "long_name": "time"}),
+        "tau": ("time", tau, {"units": "1", "long_name": "dimensionless time omega_n t"}),
+        "dof": ("dof", list(spec.dof_names)),
+        "dof_units": ("dof", _dof_units(spec)),
+        "helix": ("helix", list(mesh.names) if mesh is not None else [],
+                  {"long_name": "helix (mesh.k: helix k of a herringbone mesh)"}),
+        "mesh": ("mesh", mesh_names, {"long_name": "mesh (a herringbone mesh: its two helices together)"}),
+        "bearing": ("bearing", names),
+        "bearing_family": ("bearing", kinds),
+        "component": ("component", ["x", "y"]),
+    }
+    return xr.Dataset(data_vars=data, coords=coords)
 
 
-def divergence_message(dm: DimensionlessModel, trajectory: Trajectory, steps_per_period: int, equilibrium) -> tuple[str, float, int]:
-    """A user-facing explanation of a divergence: when, the likely cause, and the step to try."""
+def divergence_message(spec: DynamicsSpec, trajectory: Trajectory, steps_per_period: int,
+                       equilibrium: TrainEquilibrium | None = None) -> tuple[str, float, int]:
+    """A user-facing explanation of a divergence: when, the likely cause, and the step to try.
+
+    Returns
+    -------
+    message : str
+    time : float
+        Physical time of the divergence [s].
+    period : int
+        Excitation period (1-based) in which it happened.
+    """
     step = int(trajectory.diverged_at.max())
     period = step // steps_per_period + 1
-    t = (step + 1) * 2 * math.pi / (steps_per_period * dm.omega) / dm.omega_n
-    rate, needed = steps_needed(dm, equilibrium)
+    omega_n = spec.scales.omega_n
+    t = (step + 1) * 2 * math.pi / (steps_per_period * spec.omega) / omega_n
+    rate, needed = steps_needed(spec, equilibrium)
     msg = (
-        f"the simulation diverged at t = {t:.6g} s (excitation period {period}, tau = {t * dm.omega_n:.6g}): "
+        f"the simulation diverged at t = {t:.6g} s (excitation period {period}, tau = {t * omega_n:.6g}): "
         "the state became non-finite or grew without bound. "
         f"Likely cause: the RK4 step is too large for the fastest mode (|lambda|_max = {rate:.3g} omega_n "
-        f"needs at least {needed:.0f} steps per period at omega_e = {dm.omega:.3g}, {steps_per_period} were used), "
+        f"needs at least {needed:.0f} steps per period at omega_e = {spec.omega:.3g}, {steps_per_period} were used), "
         "or a configuration without a load path (e.g. a bearing far out of contact). "
         + suggested_steps_advice(steps_per_period, needed)
     )
     return msg, t, period
 
 
-def steps_needed(dm: DimensionlessModel, equilibrium=None) -> tuple[float, float]:
+def steps_needed(spec: DynamicsSpec, equilibrium: TrainEquilibrium | None = None) -> tuple[float, float]:
     """The fastest linearised rate ``|lambda|_max`` (per unit tau) and the RK4 steps per period it needs.
 
     From :mod:`herringbone.systems.stepping` (the same rule that ``config check`` applies);
     both NaN if the linearisation fails (the explanation of a failure must not fail itself).
     """
-    from ..systems.stepping import gear_max_rate, steps_needed as _needed
+    from ..systems.stepping import steps_needed as _needed, train_max_rate
 
     try:
-        rate = gear_max_rate(dm, equilibrium)
+        rate = train_max_rate(spec, equilibrium)
     except Exception:  # noqa: BLE001 - see the docstring
         return float("nan"), float("nan")
     if not math.isfinite(rate):
         return rate, float("inf")
-    return rate, float(_needed(rate, 2.0 * math.pi / dm.omega))
+    return rate, float(_needed(rate, 2.0 * math.pi / spec.omega))
 
 
 def max_steps_per_period() -> int:
@@ -167,7 +257,8 @@ class SimulationResult(DatasetResult):
     Attributes
     ----------
     dataset : xarray.Dataset
-        Time histories in SI with dimensionless mesh quantities (see :func:`state_dataset`).
+        Time histories in SI by element (see :func:`state_dataset`), plus ``q_static`` (dof) [m or rad]
+        and ``state_final`` (state) (dimensionless).
     success : bool
     message : str
     """
@@ -191,41 +282,72 @@ class SimulationResult(DatasetResult):
         return bool(self.dataset.attrs.get("interrupted", 0))
 
     @property
-    def config(self) -> HerringboneConfig:
-        from ..config import parse_config
-        import tomllib
+    def config(self) -> RunConfig:
+        """The configuration that was run (in its source format: flat or train)."""
+        data = tomllib.loads(self.dataset.attrs["config_toml"])
+        if self.dataset.attrs.get("config_format", "flat") == "train":
+            from ..config.train import parse_train
 
-        return parse_config(tomllib.loads(self.dataset.attrs["config_toml"]))
+            return RunConfig(parse_train(data, "result attrs config_toml"))
+        from ..config import parse_config
+
+        return RunConfig.from_flat(parse_config(data))
 
     def __repr__(self) -> str:
         ds = self.dataset
-        return (
-            f"<SimulationResult {ds.sizes['time']} records, t = {float(ds.time[0]):.4g}..{float(ds.time[-1]):.4g} s, "
-            f"omega_e = {ds.attrs['frequency_ratio']:.4g}, success={self.success}: {self.message}>"
-        )
+        span = (f"t = {float(ds.time[0]):.4g}..{float(ds.time[-1]):.4g} s" if ds.sizes["time"] else "no records")
+        return (f"<SimulationResult {ds.attrs.get('train', '')}: {ds.sizes['time']} records, {span}, "
+                f"omega_e = {ds.attrs['frequency_ratio']:.4g}, success={self.success}: {self.message}>")
 
     # plotting: thin conveniences over herringbone.plotting (imported on use)
     def plot_mesh_response(self, **kwargs):
-        """Displacement and velocity of meshing lines 1 and 2 (as the paper's Figs. 9-13)."""
+        """Deflection and velocity of every helix (as the paper's Figs. 9-13)."""
         from ..plotting.time_history import plot_mesh_response
 
         return plot_mesh_response(self.dataset, **kwargs)
 
     def plot_mesh_force(self, **kwargs):
-        """Dynamic mesh force of both lines."""
+        """Dynamic mesh force of every helix."""
         from ..plotting.time_history import plot_mesh_force
 
         return plot_mesh_force(self.dataset, **kwargs)
 
     def plot_bearing_forces(self, **kwargs):
-        """Bearing reaction forces of A1, A2, B1, B2."""
+        """Reaction forces of every bearing."""
         from ..plotting.time_history import plot_bearing_forces
 
         return plot_bearing_forces(self.dataset, **kwargs)
 
 
+def _initial_state(start, eq: TrainEquilibrium, n_state: int) -> np.ndarray:
+    if isinstance(start, str):
+        if start == "static":
+            if not eq.success:
+                log.warning("static equilibrium: %s; starting from its last iterate", eq.message)
+            return eq.state
+        if start == "zero":
+            return np.zeros(n_state)
+        raise ConfigError([f"initial_state = {start!r} must be 'static', 'zero' or a state array of shape "
+                           f"({n_state},)"], "simulation settings")
+    y0 = np.asarray(start, dtype=float)
+    if y0.size != n_state:
+        raise ConfigError([f"initial_state: an array of shape {y0.shape}; this train needs shape ({n_state},) "
+                           "(dimensionless q then dq/dtau)"], "simulation settings")
+    return y0.reshape(n_state)
+
+
+def _summary(run: RunConfig, spec: DynamicsSpec) -> dict:
+    sc = spec.scales
+    return {
+        "train": run.name, "n_dof": spec.n_dof, "k_ref_N_per_m": sc.k_ref, "m_e_kg": sc.m_e,
+        "omega_n_rad_s": sc.omega_n, "f_n_hz": sc.omega_n / (2 * math.pi), "frequency_ratio": spec.omega,
+        "mesh_frequency_hz": sc.omega_m / (2 * math.pi), "input_torque_Nm": spec.info.get("input_torque"),
+        "output_torque_Nm": spec.info.get("output_torque"),
+    }
+
+
 def simulate(
-    config: HerringboneConfig | HerringboneModel,
+    config,
     *,
     method: str | None = None,
     steps_per_period: int | None = None,
@@ -235,36 +357,42 @@ def simulate(
     initial_state: str | np.ndarray | None = None,
     progress: ProgressCallback | None = None,
 ) -> SimulationResult:
-    """Integrate one operating point of the 24-DOF model.
+    """Integrate one operating point of a gear train.
 
     Parameters
     ----------
-    config : HerringboneConfig or HerringboneModel
-        The transmission. Integration settings default to ``config.integration``.
+    config : RunConfig, HerringboneConfig or TrainConfig
+        The train (:func:`herringbone.config.run.as_run_config`): the flat ``paper`` format or any
+        train (presets ``floating-pinion``, ``single-helical``, ``two-stage``, or a file). Integration
+        settings default to ``config.integration``.
     method : {"rk4", "dop853"}, optional
     steps_per_period, transient_periods, recorded_periods, record_every : int, optional
         Override the configuration's integration settings.
-    initial_state : {"static", "zero"} or ndarray (48,), optional
-        Static equilibrium (default), q = 0, or an explicit dimensionless state.
+    initial_state : {"static", "zero"} or ndarray (2 n_dof,), optional
+        Static equilibrium (default), q = 0, or an explicit dimensionless state (q, dq/dtau).
     progress : callable, optional
         ``progress(done_periods, total_periods)``.
 
     Returns
     -------
     SimulationResult
-        After Ctrl-C (KeyboardInterrupt) the result holds the records finished before it,
-        with ``attrs["interrupted"] = 1``, ``attrs["partial"] = 1`` (fewer periods than
-        requested) and ``attrs["periods_done"]``; interrupted in the
-        transient, it holds no records, only ``state_final``.
+        Its dataset (:func:`state_dataset`): ``q``, ``qdot`` by ``dof``; ``mesh_deflection``,
+        ``mesh_force``, ``dynamic_te`` (and ``mesh_velocity``, ``mesh_stiffness``, the dimensionless
+        ``mesh_deflection_nd``, ``mesh_velocity_nd``) by ``helix``; ``bearing_force`` by ``bearing``
+        and ``component``; ``q_static`` and ``state_final``. After Ctrl-C (KeyboardInterrupt) it holds
+        the records finished before it, with ``attrs["interrupted"] = 1``, ``attrs["partial"] = 1``
+        (fewer periods than requested) and ``attrs["periods_done"]``; interrupted in the transient, it
+        holds no records, only ``state_final``.
 
     Raises
     ------
     SimulationDiverged
         With the time of divergence, the likely cause and a suggested step.
+    ConfigError
+        For an unknown method or initial state, or a ``record_every`` that does not divide the step count.
     """
-    model = config if isinstance(config, HerringboneModel) else build_model(config)
-    cfg = model.config
-    ic = cfg.integration
+    run = as_run_config(config)
+    ic = run.integration
     method = method or ic.method
     spp = steps_per_period or ic.steps_per_period
     n_tr = ic.transient_periods if transient_periods is None else transient_periods
@@ -272,45 +400,35 @@ def simulate(
     every = record_every or ic.record_every
     if spp % every:
         raise ConfigError([f"record_every = {every} must divide steps_per_period = {spp}"], "simulation settings")
-    dm = nondimensionalise(model)
-    start = ic.initial_state if initial_state is None else initial_state
-    eq: StaticEquilibrium = static_equilibrium(dm)
-    if isinstance(start, str):
-        if start == "static":
-            if not eq.success:
-                log.warning("static equilibrium: %s; starting from its last iterate", eq.message)
-            y0 = eq.state
-        elif start == "zero":
-            y0 = np.zeros(48)
-        else:
-            raise ConfigError([f"initial_state = {start!r} must be 'static', 'zero' or a state array of shape (48,)"],
-                              "simulation settings")
-    else:
-        y0 = np.asarray(start, dtype=float).reshape(48)
-    batch = gear_batch([dm])
+    if method not in ("rk4", "dop853"):
+        raise ConfigError([f"method = {method!r} must be 'rk4' or 'dop853'"], "simulation settings")
+    spec = run.spec()
+    eq = static_equilibrium(spec)
+    y0 = _initial_state(ic.initial_state if initial_state is None else initial_state, eq, 2 * spec.n_dof)
+    batch = train_batch([spec])
     kwargs = dict(steps_per_period=spp, transient_periods=n_tr, recorded_periods=n_rec, record_every=every)
     if method == "rk4":
         traj = integrate_rk4(batch, y0, progress=progress, **kwargs)
-    elif method == "dop853":
-        traj = integrate_dop853(batch, y0, rtol=ic.rtol, atol=ic.rtol, progress=progress, **kwargs)
     else:
-        raise ConfigError([f"method = {method!r} must be 'rk4' or 'dop853'"], "simulation settings")
+        traj = integrate_dop853(batch, y0, rtol=ic.rtol, atol=ic.rtol, progress=progress, **kwargs)
     if traj.diverged_at[0] >= 0:
-        msg, t, period = divergence_message(dm, traj, spp, eq)
+        msg, t, period = divergence_message(spec, traj, spp, eq)
         raise SimulationDiverged(msg, t, period)
     n_done = traj.records_done if traj.records_done >= 0 else traj.y.shape[0]
     keep = np.zeros(traj.y.shape[0], dtype=bool)
     keep[:n_done] = np.all(np.isfinite(traj.y[:n_done, :, 0]), axis=1)
-    ds = state_dataset(model, dm, traj.psi[keep], traj.y[keep, :, 0])
-    ds["q_static"] = (("dof",), dm.to_si_state(eq.state)[:24], {"long_name": "static equilibrium", "units": "m or rad"})
+    ds = state_dataset(spec, traj.psi[keep], traj.y[keep, :, 0])
+    ds["q_static"] = (("dof",), spec.to_si(eq.q), {"long_name": "static equilibrium", "units": "m or rad"})
     periods_done = traj.periods_done if traj.periods_done >= 0 else n_tr + n_rec
     if traj.final_state is not None:
+        ds = ds.assign_coords(state=("state", list(batch.state_names)))
         ds["state_final"] = (("state",), np.asarray(traj.final_state[:, 0], dtype=float),
-                             {"long_name": f"dimensionless state after {periods_done} excitation periods "
-                                           "(the state reached when the run stopped)", "units": "1"})
+                             {"long_name": f"dimensionless state (q, dq/dtau) after {periods_done} excitation "
+                                           "periods (the state reached when the run stopped)", "units": "1"})
     ds.attrs.update(
         {
             "title": "herringbone simulation",
+            "train": run.name,
             "success": int(traj.success),
             "interrupted": int(traj.interrupted),
             "partial": int(periods_done < n_tr + n_rec),
@@ -322,11 +440,12 @@ def simulate(
             "recorded_periods": n_rec,
             "record_every": every,
             "static_equilibrium": eq.message,
-            "length_scale_m": dm.length,
-            "omega_n_rad_s": dm.omega_n,
-            "frequency_ratio": dm.omega,
-            "model_summary": json.dumps(model.summary()),
-            "config_toml": config_to_toml(cfg, comments=False),
+            "length_scale_m": spec.scales.length,
+            "omega_n_rad_s": spec.scales.omega_n,
+            "frequency_ratio": spec.omega,
+            "model_summary": json.dumps(_summary(run, spec)),
+            "config_format": "flat" if run.flat is not None else "train",
+            "config_toml": run.to_toml(comments=False),
         }
     )
     return SimulationResult(ds)

@@ -95,7 +95,7 @@ def compare_regimes(bifs: dict, responses: dict) -> dict:
             if found is None:
                 cells.append("-")
                 continue
-            peaks = found.dominant_frequencies(line=line, n=2)
+            peaks = found.dominant_frequencies(helix=line, n=2)
             cells.append(f"{found.regime}; peaks " + ", ".join(f"{f:.4f}" for f, _ in peaks))
         rows.append([f"omega_e = {w}, line {line}: state and dominant frequencies [1/tau]",
                      f"{state}; {text}" if line == 1 else "-", f"{state}; {text}" if line == 2 else "-"]

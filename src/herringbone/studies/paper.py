@@ -28,12 +28,11 @@ import numpy as np
 from ..config import HerringboneConfig, config_to_toml, load_config, with_values
 from ..integrate.budget import Plan, bifurcation_size, response_size
 from ..integrate.fixed_step import ProgressCallback
-from ..model.assembly import build_model
-from ..model.nondim import nondimensionalise
+from ..config.run import as_run_config
 from ..results.bifurcation import BifurcationResult, bifurcation
 from ..results.parameters import STUDY_PARAMETERS
 from ..results.response import ResponseResult, response_batch
-from ..systems.modal import modal_analysis
+from ..systems.train_statics import modal_analysis
 from .output import Writer
 from .comparison import PAPER_FREQUENCY_CLAIMS, PAPER_REGIMES, compare_regimes, our_boundaries
 from .resonance import resonance_plan
@@ -136,9 +135,9 @@ def _regime_rows(results: list[ResponseResult], values, unit: str) -> list[list]
         a = r.dataset.attrs
         f, amp = r.dominant_frequencies(1, 1)[0]
         lam = a["lyapunov_per_period"]
-        rows.append([f"{v:g} {'' if unit == '1' else unit}".strip(), a["regime"], a["contact_line1"], f"{f:.4f}", f"{amp:.3g}",
+        rows.append([f"{v:g} {'' if unit == '1' else unit}".strip(), a["regime"], r.contact()[r.helices[0]], f"{f:.4f}", f"{amp:.3g}",
                      "" if not np.isfinite(lam) else f"{lam:.3f} +- {3 * a['lyapunov_error']:.3f}",
-                     f"{float(np.abs(r.dataset.velocity.sel(line=1)).max()):.3g}"])
+                     f"{float(np.abs(r.dataset.velocity.isel(helix=0)).max()):.3g}"])
     return rows
 
 
@@ -185,6 +184,17 @@ def study_plan(fidelity: str = "full") -> Plan:
                 reduce=reduce)
 
 
+def _scales(spec) -> dict[str, float]:
+    """Key derived quantities of the train for the report: scales, speed, torque, mesh damping."""
+    sc = spec.scales
+    h = spec.info["helices"][0]
+    return {"k_ref_N_per_m": sc.k_ref, "m_e_kg": sc.m_e, "omega_n_rad_s": sc.omega_n,
+            "f_n_hz": sc.omega_n / (2 * np.pi), "frequency_ratio": spec.omega,
+            "mesh_frequency_hz": sc.omega_m / (2 * np.pi),
+            "input_speed_rpm": sc.omega_m / h.geometry.z1 * 60 / (2 * np.pi),
+            "input_torque_Nm": spec.info["input_torque"], "mesh_damping_Ns_per_m": h.damping}
+
+
 def run_paper_study(out: str | Path, *, fidelity: str = "full", config: HerringboneConfig | None = None,
                     progress: ProgressCallback | None = None) -> Path:
     """Run every numerical study of the paper; write figures, data and ``summary.json`` under ``out``.
@@ -206,17 +216,18 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     sections = []
 
     # ---- model and linear modes
-    model = build_model(repro)
-    modes = modal_analysis(nondimensionalise(model))
-    rows = [[r["mode"], f"{r['omega_over_omega_n']:.4f}", f"{r['frequency_hz']:.1f}", f"{r['mesh_energy_line1']:.3f}",
-             ", ".join(r["dominant_dofs"])] for r in modes.table() if r["mesh_energy_line1"] > 0.02]
+    spec = as_run_config(repro).spec()
+    modes = modal_analysis(spec)
+    first = modes.helix_names[0]
+    rows = [[r["mode"], f"{r['omega_over_omega_n']:.4f}", f"{r['frequency_hz']:.1f}", f"{r['mesh_energy'][first]:.3f}",
+             ", ".join(r["dominant_dofs"])] for r in modes.table() if r["mesh_energy"][first] > 0.02]
     sections.append({
         "id": "model", "title": "Model, scales and linear modes", "paper_figure": "Eqs. 22-36",
         "text": ("Scales of the built-in configuration and the linearised modes with a mesh strain-energy share "
                  "above 2 %. The excitation frequency omega_e is the mesh frequency over omega_n."),
         "tables": [
             {"title": "scales", "columns": ["quantity", "value"],
-             "rows": [[k, f"{v:.6g}"] for k, v in model.summary().items()]},
+             "rows": [[k, f"{v:.6g}"] for k, v in _scales(spec).items()]},
             {"title": "modes with mesh participation", "columns": ["mode", "omega/omega_n", "f [Hz]",
                                                                    "mesh energy share", "dominant DOFs"], "rows": rows},
         ],
@@ -272,9 +283,9 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
             for f, r in zip(freqs, res):
                 tag = f"response_line{line}_w{f:g}".replace(".", "p")
                 w.data(r, tag)
-                figs.append({"file": w.figure(r.plot_overview(lines=(line,)), tag),
+                figs.append({"file": w.figure(r.plot_overview(helices=(line,)), tag),
                              "caption": f"omega_e = {f:g}: time history, phase portrait with Poincaré points, spectrum"})
-                figs.append({"file": w.figure(r.plot_wavelet(lines=(line,)), tag + "_wavelet"),
+                figs.append({"file": w.figure(r.plot_wavelet(helices=(line,)), tag + "_wavelet"),
                              "caption": f"omega_e = {f:g}: wavelet time-frequency map"})
             sections.append({
                 "id": f"response_line{line}", "title": f"Excitation frequency, {line_name}",
@@ -298,14 +309,14 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
         w.data(bif, f"frequency_bifurcation_{tag}")
         figs = []
         for line, (fw, fs, fb) in ((1, ("Fig. 16a", "Fig. 16b", "Fig. 17")), (2, ("Fig. 20a", "Fig. 20b", "Fig. 21"))):
-            figs.append({"file": w.figure(bif.plot_diagram(observable=f"delta{line}",
+            figs.append({"file": w.figure(bif.plot_diagram(helix=line,
                                                            title=f"{fb}: bifurcation diagram of line {line} ({variant_name})"),
                                           f"bifurcation_line{line}_{tag}"),
                          "caption": f"{fb}: Poincaré samples of x_n of line {line} versus omega_e, swept up (black) "
                                     "and down (red)"})
-            figs.append({"file": w.figure(bif.plot_waterfall(observable=f"delta{line}"), f"waterfall_line{line}_{tag}"),
+            figs.append({"file": w.figure(bif.plot_waterfall(helix=line), f"waterfall_line{line}_{tag}"),
                          "caption": f"{fw}: spectrum of x_n of line {line} versus omega_e"})
-            figs.append({"file": w.figure(bif.plot_spatial(line=line), f"spatial_line{line}_{tag}"),
+            figs.append({"file": w.figure(bif.plot_spatial(helix=line), f"spatial_line{line}_{tag}"),
                          "caption": f"{fs}: Poincaré points of line {line} in (omega_e, x_n, dx_n/dtau)"})
         figs.append({"file": w.figure(bif.plot_lyapunov(), f"lyapunov_{tag}"),
                      "caption": "largest Lyapunov exponent per excitation period where the motion is not periodic"})

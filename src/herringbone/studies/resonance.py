@@ -9,7 +9,7 @@ Three parts, each returning report sections (figures, tables) and writing netCDF
    zone and of its cubic fit, pseudo-arclength continuation with Floquet stability, and
    frequency sweeps up and down by direct integration, against the multiple-scales curve,
    with each method's error and the forcing range where the first-order result holds;
-3. the full 24-DOF model: a harmonic-balance branch with Floquet stability and its
+3. the full train (the paper's 24 DOFs by default): a harmonic-balance branch with Floquet stability and its
    bifurcation points, against the up and down sweeps by direct integration.
 """
 
@@ -22,12 +22,10 @@ import numpy as np
 import xarray as xr
 
 from ..analysis.bifurcation import sweep
-from ..config import HerringboneConfig, with_values
+from ..config.run import RunConfig, as_run_config
 from ..integrate.budget import Plan, RunSize
-from ..model.assembly import build_model
-from ..model.nondim import nondimensionalise
 from ..resonance.continuation import continue_branch
-from ..resonance.gear import gear_branch_stability, gear_second_order
+from ..resonance.train import train_branch_stability, train_second_order
 from ..resonance.hb import SecondOrderSystem, convergence_in_harmonics, dead_zone_system
 from ..resonance.multiple_scales import (
     MultipleScales,
@@ -251,27 +249,33 @@ def sdof_cross_validation(w: Writer, *, fast: bool = False) -> dict:
     }
 
 
-def gear_hb_section(w: Writer, config: HerringboneConfig, bif_ds: xr.Dataset | None, *, fast: bool = False) -> dict:
-    """Harmonic-balance branch of the 24-DOF model with Floquet stability, against direct integration."""
+def gear_hb_section(w: Writer, config: RunConfig, bif_ds: xr.Dataset | None, *, fast: bool = False) -> dict:
+    """Harmonic-balance branch of the train with Floquet stability, against direct integration (first helix)."""
     import matplotlib.pyplot as plt
 
-    cfg = with_values(config, {"excitation.frequency_ratio": 2.5})
-    dm = nondimensionalise(build_model(cfg))
-    system = gear_second_order(dm)
+    config = as_run_config(config)
+    freq = "excitation.frequency_ratio"
+    spec = config.with_values({freq: 2.5}).spec()
+    system = train_second_order(spec)
     H, N = (5, 96) if fast else (9, 256)
     t0 = time.perf_counter()
     br = continue_branch(system, 2.5, 0.5, H, N=N, stability=False, max_seconds=GEAR_MAX_SECONDS[fast],
                          max_step=0.02)
     t_hb = time.perf_counter() - t0
-    br = gear_branch_stability(dm, br)
+    br = train_branch_stability(spec, br)
     elapsed = time.perf_counter() - t0
-    coef = br.coefficients.reshape(len(br.w), 2 * H + 1, 24)
-    # delta_1 along the branch: G_1 q - e sin(psi + phi): amplitude from a time grid
+    coef = br.coefficients.reshape(len(br.w), 2 * H + 1, spec.n_dof)
+    # delta of the first helix along the branch: G q - e0 - e sin(r psi + phi): amplitude from a time grid
+    mesh = spec.families["helical_mesh"]
+    helix = mesh.names[0]
+    G = np.zeros(spec.n_dof)
+    G[mesh.dof[0]] = mesh.per_point["g"][0]
     psi = np.linspace(0, 2 * np.pi, 128, endpoint=False)
     from ..resonance.hb import fourier_basis
 
     E = fourier_basis(psi, H)  # (N, 2H+1)
-    delta = np.einsum("tk,mkj,j->mt", E, coef, dm.G[0]) - dm.te_amp[0] * np.sin(psi + dm.te_phase[0])[None, :]
+    te = mesh.per_point["te_amp"][0] * np.sin(mesh.shared["freq_ratio"][0] * psi + mesh.shared["te_phase"][0])
+    delta = np.einsum("tk,mkj,j->mt", E, coef, G) - mesh.per_point["e0"][0] - te[None, :]
     amp = 0.5 * (delta.max(axis=1) - delta.min(axis=1))
     st = br.stability if br.stability is not None else np.ones(len(br.w), bool)
     fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
@@ -279,7 +283,7 @@ def gear_hb_section(w: Writer, config: HerringboneConfig, bif_ds: xr.Dataset | N
     ax.plot(br.w, np.where(~st, amp, np.nan), "k--", lw=1.0, label="harmonic balance, unstable (Floquet)", zorder=5)
     if bif_ds is not None:
         for d, mk, c in (("up", "^", "tab:red"), ("down", "v", "tab:orange")):
-            a = 0.5 * (bif_ds.delta1_max.sel(direction=d) - bif_ds.delta1_min.sel(direction=d))
+            a = 0.5 * (bif_ds.delta_max.sel(direction=d, helix=helix) - bif_ds.delta_min.sel(direction=d, helix=helix))
             ax.plot(bif_ds.value, a, mk, ms=2.5, color=c, label=f"direct integration, sweep {d}")
     tags = {"period_doubling": "PD", "neimark_sacker": "NS", "fold": "F", "branch_point": "BP"}
     for b in br.bifurcations:
@@ -287,24 +291,25 @@ def gear_hb_section(w: Writer, config: HerringboneConfig, bif_ds: xr.Dataset | N
         ax.text(b["w"], ax.get_ylim()[1] * 0.97, tags.get(b["kind"], b["kind"]), fontsize=7, ha="center",
                 va="top", backgroundcolor="w")
     ax.set_xlabel("excitation frequency omega_e")
-    ax.set_ylabel("amplitude (max - min)/2 of x_n, line 1")
-    ax.set_title("24-DOF model: periodic branch by harmonic balance vs direct integration")
+    ax.set_ylabel(f"amplitude (max - min)/2 of x_n, helix {helix}")
+    ax.set_title(f"train '{spec.name}' ({spec.n_dof} DOF): periodic branch by harmonic balance vs direct integration")
     ax.legend(fontsize=7)
     fig_file = w.figure(fig, "gear_hb_branch")
-    ds = xr.Dataset({"amplitude_delta1": (("point",), amp), "stable": (("point",), st.astype(np.int8))},
-                    coords={"omega": (("point",), br.w)}, attrs={"H": H, "N": N, "status": br.status,
+    ds = xr.Dataset({"amplitude_delta": (("point",), amp), "stable": (("point",), st.astype(np.int8))},
+                    coords={"omega": (("point",), br.w)}, attrs={"H": H, "N": N, "status": br.status, "helix": helix,
                                                                 "message": br.message, "seconds": elapsed})
     w.data_ds(ds, "gear_hb_branch")
     return {
-        "id": "gear_hb", "title": "24-DOF model: harmonic balance, continuation and Floquet stability",
+        "id": "gear_hb", "title": f"Train '{spec.name}' ({spec.n_dof} DOF): harmonic balance, continuation and "
+                                  "Floquet stability",
         "paper_figure": "(extension)",
-        "text": (f"The period-1 branch of the full model (reproduction configuration, frozen cage) continued from "
+        "text": (f"The period-1 branch of the full model (frozen cage) continued from "
                  f"omega_e = 2.5 down to 0.5 with {H} harmonics and {N} time samples, stability from the Floquet "
                  f"multipliers of the monodromy matrix (finite differences through the compiled kernel, rigid "
                  f"rotation deflated). {len(br.w)} points in {elapsed:.1f} s ({t_hb:.1f} s of continuation); status: "
                  f"{br.status}. Where the branch is unstable, direct integration leaves it "
                  "(period doubling to the P2 and multi-periodic motion of the bifurcation diagram)."),
-        "figures": [{"file": fig_file, "caption": "amplitude of delta_1 along the harmonic-balance branch, with the "
+        "figures": [{"file": fig_file, "caption": f"amplitude of the deflection of helix {helix} along the harmonic-balance branch, with the "
                                                   "up and down sweeps of the bifurcation diagram"}],
         "tables": [{"title": "bifurcations detected on the branch", "columns": ["kind", "omega_e", "max |multiplier|"],
                     "rows": [[b["kind"], f"{b['w']:.4f}",
@@ -313,16 +318,20 @@ def gear_hb_section(w: Writer, config: HerringboneConfig, bif_ds: xr.Dataset | N
     }
 
 
-def resonance_sections(w: Writer, config: HerringboneConfig, bif_ds: xr.Dataset | None = None, *,
+def resonance_sections(w: Writer, config, bif_ds: xr.Dataset | None = None, *,
                        fast: bool = False) -> list[dict]:
-    """All primary-resonance sections: Figs. 22-24, the reduced-model cross-validation, the 24-DOF branch.
+    """All primary-resonance sections: Figs. 22-24, the reduced-model cross-validation, the train's branch.
 
-    The 24-DOF branch needs a frozen cage (a periodic solution must exist); a configuration with a
-    rotating cage is studied with ``bearings.cage = "frozen"`` and the section says so.
+    ``config``: anything :func:`~herringbone.config.run.as_run_config` accepts. The branch needs a frozen
+    cage (a periodic solution must exist); a configuration with a rotating cage is studied with the cage
+    frozen and the section says so.
     """
     sections = mms_sections(w, n_grid=80 if fast else 200)
     sections.append(sdof_cross_validation(w, fast=fast))
-    cfg = config if config.bearings.cage == "frozen" else with_values(config, {"bearings.cage": "frozen"})
+    config = as_run_config(config)
+    frozen = {"bearings.cage": "frozen"} if config.flat is not None else {"cage": "frozen"}
+    rotating = (config.flat.bearings.cage if config.flat is not None else config.train.cage) != "frozen"
+    cfg = config.with_values(frozen) if rotating else config
     sec = gear_hb_section(w, cfg, bif_ds, fast=fast)
     if cfg is not config:
         sec["text"] += " (The configuration's cage rotates; this branch is computed with the cage frozen.)"

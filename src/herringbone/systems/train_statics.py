@@ -1,8 +1,7 @@
 """Static equilibrium and linear modes of a train (:class:`~herringbone.model.spec.DynamicsSpec`).
 
-The algorithms are those of :mod:`herringbone.systems.statics` and :mod:`herringbone.systems.modal`
-(docs/model.md §6, "Initial state: static equilibrium"), written against the spec's element
-families instead of the fixed 24-DOF arrays, whose functions take a ``DimensionlessModel``:
+The one implementation of both (docs/model.md §6, "Initial state: static equilibrium"), written
+against the spec's element families (their ``static_force`` and ``static_tangent``):
 
 * the static state has mean mesh stiffness, no transmission error, no load fluctuation and the
   rolling elements at their t = 0 angles;
@@ -13,9 +12,6 @@ families instead of the fixed 24-DOF arrays, whose functions take a ``Dimensionl
   lowers the residual, so that a heavy node on a soft support (M/dt^2 >> J, e.g. a roller bearing
   without clearance, whose tangent vanishes at zero load) does not creep;
 * the gauge phi^T q = 0 for the train's rigid rotation (if free), a Lagrange-multiplier row.
-
-When the 24-DOF path is removed (issue 9), :mod:`herringbone.systems.statics` and
-:mod:`herringbone.systems.modal` should become these functions.
 """
 
 from __future__ import annotations
@@ -192,6 +188,20 @@ class TrainModes:
     helix_names: tuple[str, ...]
     rigid: np.ndarray
     equilibrium: TrainEquilibrium
+    dof_names: tuple[str, ...] = ()
+
+    def dominant_dofs(self, k: int, n: int = 3) -> list[str]:
+        """The ``n`` DOF names with the largest entries of mode ``k`` (kinetic-energy weighting aside)."""
+        order = np.argsort(-np.abs(self.shapes[:, k]))[:n]
+        return [self.dof_names[i] for i in order]
+
+    def table(self) -> list[dict]:
+        """One row per mode, for printing and JSON: mode, omega/omega_n, f [Hz], mesh energy by helix, rigid,
+        dominant DOFs."""
+        return [{"mode": k + 1, "omega_over_omega_n": float(self.omega[k]), "frequency_hz": float(self.frequency_hz[k]),
+                 "mesh_energy": {h: float(self.mesh_energy_share[k, e]) for e, h in enumerate(self.helix_names)},
+                 "rigid": bool(self.rigid[k]), "dominant_dofs": self.dominant_dofs(k)}
+                for k in range(len(self.omega))]
 
 
 def modal_analysis(spec: DynamicsSpec, equilibrium: TrainEquilibrium | None = None) -> TrainModes:
@@ -215,4 +225,5 @@ def modal_analysis(spec: DynamicsSpec, equilibrium: TrainEquilibrium | None = No
             mesh[:, e] = blk.per_point["kap0"][e] * (blk.per_point["g"][e] @ vec[blk.dof[e]]) ** 2
     share = np.divide(mesh, strain[:, None], out=np.zeros_like(mesh), where=strain[:, None] > 1e-14)
     return TrainModes(omega=omega, frequency_hz=omega * spec.scales.omega_n / (2 * np.pi), shapes=vec,
-                      mesh_energy_share=share, helix_names=tuple(names), rigid=omega < 1e-6, equilibrium=eq)
+                      mesh_energy_share=share, helix_names=tuple(names), rigid=omega < 1e-6, equilibrium=eq,
+                      dof_names=tuple(spec.dof_names))

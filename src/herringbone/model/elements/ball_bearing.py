@@ -40,3 +40,8 @@ def build(bearings, topology, k_ref, length):
     """The family block (see :func:`herringbone.model.elements.rolling.build_block`)."""
     return build_block(FAMILY, bearings, topology, k_ref, length)
 
+
+# the dynamic part of the contract: the radial rolling-element law of :mod:`.rolling`
+from .rolling import force, jacobian, observe_dynamic  # noqa: E402
+
+__all__ += ["force", "jacobian", "observe_dynamic"]

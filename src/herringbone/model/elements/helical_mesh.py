@@ -178,3 +178,113 @@ def observe(block: FamilyBlock, q: np.ndarray) -> dict:
     """``mesh_deflection`` and ``mesh_force`` (dimensionless) of every helix, (n,) each."""
     delta = deflections(block, q)
     return {"mesh_deflection": delta, "mesh_force": block.per_point["kap0"] * dead_zone(delta, block.per_point["b"])}
+
+
+# ---- the dynamic part of the contract (NumPy, vectorised over N time samples) ----------------------------------
+def _mesh_phase(block: FamilyBlock, psi: np.ndarray) -> np.ndarray:
+    """r_e psi of every helix at the reference phases ``psi`` (N,), shape (n, N)."""
+    return block.shared["freq_ratio"][:, None] * np.asarray(psi, dtype=float)[None, :]
+
+
+def stiffness(block: FamilyBlock, psi: np.ndarray) -> np.ndarray:
+    """kappa_e(r_e psi) = kap0 + sum_l (kap_a[l] cos((l+1) r psi) + kap_b[l] sin((l+1) r psi)), shape (n, N)."""
+    p = block.per_point
+    ph = _mesh_phase(block, psi)
+    kap = np.repeat(p["kap0"][:, None], ph.shape[1], axis=1)
+    for l in range(p["kap_a"].shape[1]):
+        kap = kap + p["kap_a"][:, l, None] * np.cos((l + 1) * ph) + p["kap_b"][:, l, None] * np.sin((l + 1) * ph)
+    return kap
+
+
+def dynamic_deflections(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray,
+                        omega) -> tuple[np.ndarray, np.ndarray]:
+    """delta = G q - e0 - e sin(r psi + phi) and delta' = G v - e r omega cos(r psi + phi), each (n, N).
+
+    ``psi`` (N,), ``q`` and ``v = dq/dtau`` (n_dof, N); ``omega`` the excitation frequency omega_e,
+    a float or an (N,) array aligned with the samples.
+    """
+    p, s = block.per_point, block.shared
+    ph = _mesh_phase(block, psi) + s["te_phase"][:, None]
+    gq = np.einsum("ek,ekN->eN", p["g"], q[block.dof])
+    gv = np.einsum("ek,ekN->eN", p["g"], v[block.dof])
+    delta = gq - p["e0"][:, None] - p["te_amp"][:, None] * np.sin(ph)
+    rate = gv - p["te_amp"][:, None] * s["freq_ratio"][:, None] * omega * np.cos(ph)
+    return delta, rate
+
+
+def _elastic_and_damping(block: FamilyBlock, psi, q, v, omega):
+    """delta (n, N), the dead-zone value g(delta), and the elastic and damping parts of the mesh force."""
+    p, s = block.per_point, block.shared
+    delta, rate = dynamic_deflections(block, psi, q, v, omega)
+    b = p["b"][:, None]
+    gd = delta - np.clip(delta, -b, b)  # g(delta), written as the kernel writes it
+    damp = p["c"][:, None] * rate
+    damp = np.where(s["contact_only"][:, None] & (gd == 0.0), 0.0, damp)
+    return delta, gd, stiffness(block, psi) * gd, damp
+
+
+def _scatter(block: FamilyBlock, per_element: np.ndarray, n_dof: int) -> np.ndarray:
+    """sum_e G_e^T F_e: the generalised force (n_dof, N) of element forces F (n, N)."""
+    out = np.zeros((n_dof, per_element.shape[1]))
+    for e in range(len(block)):
+        np.add.at(out, block.dof[e], block.per_point["g"][e][:, None] * per_element[e][None, :])
+    return out
+
+
+def force(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray, omega) -> np.ndarray:
+    """Generalised mesh force sum_e G_e^T F_e, F = kappa(r psi) g(delta) + c delta', shape (n_dof, N).
+
+    The sign of :func:`static_force` (added to ``M q'' + C q' + K q``). With ``contact_only`` the
+    damping term is dropped where g(delta) = 0. ``psi`` (N,), ``q``, ``v = dq/dtau`` (n_dof, N),
+    ``omega`` a float or (N,) (see :func:`dynamic_deflections`).
+    """
+    _, _, fel, fd = _elastic_and_damping(block, psi, q, v, omega)
+    return _scatter(block, fel + fd, q.shape[0])
+
+
+def _contact(block: FamilyBlock, delta: np.ndarray) -> np.ndarray:
+    """Samples in contact, |delta| > b or b = 0, (n, N) bool (the rule of :func:`in_contact`)."""
+    b = block.per_point["b"][:, None]
+    return (np.abs(delta) > b) | (b == 0.0)
+
+
+def jacobian(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray,
+             omega) -> tuple[np.ndarray, np.ndarray]:
+    """Exact piecewise derivatives of :func:`force`, ``(dfdq, dfdv)`` each (N, n_dof, n_dof).
+
+    A helix in contact adds kappa G^T G to dfdq and c G^T G to dfdv; inside the backlash it adds
+    nothing to dfdq, and to dfdv only without ``contact_only``. ``dfdq[j, i, l] = d f_i / d q_l``.
+    """
+    p, s = block.per_point, block.shared
+    n_dof, N = q.shape
+    delta, _ = dynamic_deflections(block, psi, q, v, omega)
+    contact = _contact(block, delta)
+    kap = stiffness(block, psi) * contact
+    damp = p["c"][:, None] * np.where(s["contact_only"][:, None], contact, True)
+    dq = np.zeros((N, n_dof, n_dof))
+    dv = np.zeros((N, n_dof, n_dof))
+    for e in range(len(block)):
+        d = block.dof[e]
+        gg = np.outer(p["g"][e], p["g"][e])
+        ix = (slice(None),) + np.ix_(d, d)
+        dq[ix] += kap[e][:, None, None] * gg
+        dv[ix] += damp[e][:, None, None] * gg
+    return dq, dv
+
+
+def observe_dynamic(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray, omega) -> dict:
+    """Dynamic outputs of every helix (dimensionless, lengths per L and forces per k_ref L), each (n, N).
+
+    * ``mesh_deflection``: delta = G q - e0 - e sin(r psi + phi), the tooth-pair compression;
+    * ``mesh_force``: F = kappa(r psi) g(delta) + c delta' (elastic plus damping; positive pushes
+      the teeth apart);
+    * ``dynamic_te``: G q, the displacement of the driver relative to the driven gear along the
+      helix's normal (the kinematic transmission error an encoder pair measures, projected on
+      the line of action): the deflection plus the errors, delta + e0 + e sin(r psi + phi).
+    """
+    delta, _, fel, fd = _elastic_and_damping(block, psi, q, v, omega)
+    return {"mesh_deflection": delta, "mesh_force": fel + fd,
+            "dynamic_te": np.einsum("ek,ekN->eN", block.per_point["g"], q[block.dof])}
+
+
+__all__ += ["stiffness", "dynamic_deflections", "force", "jacobian", "observe_dynamic"]

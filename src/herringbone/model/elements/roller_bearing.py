@@ -64,3 +64,9 @@ def roller_bearing(name: str, node: str, *, n_rollers: int, roller_diameter: flo
 def build(bearings, topology, k_ref, length):
     """The family block (see :func:`herringbone.model.elements.rolling.build_block`)."""
     return build_block(FAMILY, bearings, topology, k_ref, length)
+
+
+# the dynamic part of the contract: the radial rolling-element law of :mod:`.rolling`
+from .rolling import force, jacobian, observe_dynamic  # noqa: E402
+
+__all__ += ["force", "jacobian", "observe_dynamic"]

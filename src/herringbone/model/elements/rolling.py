@@ -108,3 +108,65 @@ def with_clearance_scale(block: FamilyBlock, s: float) -> FamilyBlock:
 def observe(block: FamilyBlock, q: np.ndarray) -> dict:
     """``bearing_force`` (n, 2): the static reactions (x, y), dimensionless."""
     return {"bearing_force": forces(block, q)}
+
+
+# ---- the dynamic part of the contract (NumPy, vectorised over N time samples) ----------------------------------
+def element_angles_over(block: FamilyBlock, e: int, psi: np.ndarray) -> np.ndarray:
+    """Angles theta_k = theta_0 + 2 pi k / Z + rho psi of bearing ``e`` at the phases ``psi`` (N,), (N, Z)."""
+    s = block.shared
+    z = int(s["n_balls"][e])
+    psi = np.asarray(psi, dtype=float)
+    return s["cage_phase"][e] + 2.0 * np.pi * np.arange(z)[None, :] / z + s["cage_ratio"][e] * psi[:, None]
+
+
+def dynamic_forces(block: FamilyBlock, psi: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Restoring forces (Fx, Fy) of every bearing at the phases ``psi`` (N,), shape (n, 2, N).
+
+    ``q`` (n_dof, N). Evaluated by :func:`herringbone.model.bearing.bearing_force` with the
+    rolling-element angles of :func:`element_angles_over`.
+    """
+    p, s = block.per_point, block.shared
+    out = np.zeros((len(block), 2, np.asarray(psi).shape[0]))
+    for e in range(len(block)):
+        ix, iy = block.dof[e]
+        out[e] = bearing_force(q[ix], q[iy], element_angles_over(block, e, psi), p["kn"][e], p["clear"][e],
+                               s["exp"][e])
+    return out
+
+
+def force(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray, omega) -> np.ndarray:
+    """Generalised bearing force (n_dof, N), the sign of :func:`static_force`.
+
+    ``psi`` (N,), ``q`` (n_dof, N); the law does not depend on ``v`` (bearing damping is a linear
+    element) nor on ``omega`` (the cage angle is rho psi); both are accepted for the contract.
+    """
+    out = np.zeros(q.shape)
+    f = dynamic_forces(block, psi, q)
+    for e in range(len(block)):
+        out[block.dof[e]] += f[e]
+    return out
+
+
+def jacobian(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray,
+             omega) -> tuple[np.ndarray, np.ndarray]:
+    """Exact derivatives of :func:`force`, ``(dfdq, dfdv)`` each (N, n_dof, n_dof); dfdv = 0.
+
+    A loaded element (delta_k > 0) adds n K_n delta_k^(n-1) (cos, sin)^T (cos, sin)
+    (:func:`herringbone.model.bearing.bearing_tangent_stiffness`).
+    """
+    p, s = block.per_point, block.shared
+    n_dof, N = q.shape
+    dq = np.zeros((N, n_dof, n_dof))
+    for e in range(len(block)):
+        d = block.dof[e]
+        dq[(slice(None),) + np.ix_(d, d)] += bearing_tangent_stiffness(
+            q[d[0]], q[d[1]], element_angles_over(block, e, psi), p["kn"][e], p["clear"][e], s["exp"][e])
+    return dq, np.zeros((N, n_dof, n_dof))
+
+
+def observe_dynamic(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray, omega) -> dict:
+    """``bearing_force`` (n, 2, N): the reactions (x, y) of every bearing, dimensionless (per k_ref L)."""
+    return {"bearing_force": dynamic_forces(block, psi, q)}
+
+
+__all__ += ["element_angles_over", "dynamic_forces", "force", "jacobian", "observe_dynamic"]

@@ -1,0 +1,396 @@
+"""The per-point pipeline of every nonlinear analysis: static start, integrate, strobe, classify, Lyapunov.
+
+A response (:mod:`herringbone.results.response`), a bifurcation sweep
+(:mod:`herringbone.analysis.bifurcation`) and a parameter map (:mod:`herringbone.distributed.evaluate`)
+all treat a batch of parameter points the same way, and this module is the one place that does it:
+
+1. :func:`static_start` - every point starts from its own static equilibrium (solved from one
+   shared guess when one is given, so that a point's start does not depend on its batch);
+2. :func:`integrate_points` - the compiled RK4 integration in chunks of whole excitation periods,
+   each chunk's records reduced at once by a :class:`Collector` (stroboscopic samples, running
+   min / max / mean / rms, optionally every record and a window for spectra), then discarded;
+3. :func:`classify_points` - the motion class of every point from its stroboscopic samples, with a
+   tolerance relative to the size of the whole attractor (the range of every sample, not of the
+   Poincaré cloud, so that a period-1 point with a decaying remnant of the transient is still P1);
+4. :func:`lyapunov_points` - the largest Lyapunov exponent of chosen points from their final states,
+   after which the classification is repeated with the exponent.
+
+:func:`evaluate_batch` composes the four for a batch integrated once (a response, a map block); a
+sweep with continuation integrates stage after stage and runs steps 3 and 4 once at the end.
+
+Every point's arithmetic is independent of the other points of its batch (the compiled kernel
+rounds each point identically whatever its place, observables are evaluated point by point, the
+Lyapunov separation direction is the same for all points), so results are bit-identical however
+points are batched or chunked.
+
+For a gear train (:class:`~herringbone.systems.train_batch.TrainBatch`) the observables are those
+of :func:`mesh_observables`: ``delta.<helix>`` and ``ddelta.<helix>`` of every helix.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..integrate.fixed_step import ProgressCallback, run_chunked
+from ..model.elements import helical_mesh
+from .classify import MotionClass, classify_motion
+from .lyapunov import largest_lyapunov
+
+__all__ = ["PipelineSettings", "Collector", "PointsRun", "static_start", "mesh_observables", "helix_names",
+           "bearing_names", "dynamic_outputs", "integrate_points", "classify_points", "lyapunov_points",
+           "evaluate_batch", "pick_element", "ROLLING_FAMILIES"]
+
+log = logging.getLogger(__name__)
+
+#: Families of rolling bearings, in the order their bearings are listed (balls first).
+ROLLING_FAMILIES = ("ball_bearing", "roller_bearing")
+
+#: ``observe(psi, Y) -> {name: (N, P)}`` of records Y (N, n_state, P) at phases psi (N,).
+Observe = Callable[[np.ndarray, np.ndarray], dict]
+
+
+@dataclass(frozen=True)
+class PipelineSettings:
+    """Integration and classification settings of one pass of the pipeline.
+
+    Attributes
+    ----------
+    steps_per_period : int
+        RK4 steps per excitation period.
+    transient_periods, recorded_periods : int
+        Periods discarded, then recorded.
+    samples_per_period : int
+        Records kept per period (divides ``steps_per_period``); the stroboscopic sample is the
+        last of each period (psi = 2 pi k).
+    lyapunov_periods : int
+        Periods of the largest-exponent estimate.
+    max_period : int
+        Largest period called periodic.
+    rtol : float
+        Relative tolerance of the period detection (times the attractor's size).
+    """
+
+    steps_per_period: int
+    transient_periods: int
+    recorded_periods: int
+    samples_per_period: int
+    lyapunov_periods: int = 200
+    max_period: int = 16
+    rtol: float = 1e-4
+
+    def __post_init__(self):
+        if self.steps_per_period % self.samples_per_period:
+            raise ValueError(f"samples_per_period = {self.samples_per_period} must divide steps_per_period = "
+                             f"{self.steps_per_period}")
+
+    @property
+    def record_every(self) -> int:
+        return self.steps_per_period // self.samples_per_period
+
+
+# --------------------------------------------------------------------------- the train's observables
+def helix_names(spec) -> tuple[str, ...]:
+    """Names of the helices of a :class:`~herringbone.model.spec.DynamicsSpec`, in block order."""
+    blk = spec.families.get(helical_mesh.FAMILY)
+    return tuple(blk.names) if blk is not None else ()
+
+
+def bearing_names(spec) -> tuple[str, ...]:
+    """Names of the rolling bearings of a spec (ball bearings, then roller bearings)."""
+    return tuple(n for f in ROLLING_FAMILIES if f in spec.families for n in spec.families[f].names)
+
+
+def _split(spec, Y: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
+    n = spec.n_dof
+    return np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T)
+
+
+def mesh_observables(system, psi: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
+    """Dynamic deflection ``delta.<helix>`` and its rate ``ddelta.<helix>`` of every helix, each (N, P).
+
+    Dimensionless (per the length scale L, rates per unit tau), from
+    :func:`herringbone.model.elements.helical_mesh.dynamic_deflections`, evaluated point by point
+    (each point with its own omega_e). ``Y`` (N, n_state, P) records at reference-mesh phases ``psi`` (N,).
+    """
+    psi = np.asarray(psi, dtype=float)
+    names = helix_names(system.specs[0])
+    out = {f"{k}.{h}": np.empty((len(psi), system.size)) for k in ("delta", "ddelta") for h in names}
+    for p, spec in enumerate(system.specs):
+        q, v = _split(spec, Y, p)
+        delta, rate = helical_mesh.dynamic_deflections(spec.families[helical_mesh.FAMILY], psi, q, v, spec.omega)
+        for e, h in enumerate(names):
+            out[f"delta.{h}"][:, p] = delta[e]
+            out[f"ddelta.{h}"][:, p] = rate[e]
+    return out
+
+
+def dynamic_outputs(spec, psi: np.ndarray, q: np.ndarray, v: np.ndarray) -> dict:
+    """``{family: {name: array}}`` of one point's records (``q``, ``v`` (n_dof, N)): the spec's
+    :meth:`~herringbone.model.spec.DynamicsSpec.observe_dynamic` (``mesh_force`` (n_helix, N),
+    ``bearing_force`` (n_bearing, 2, N), dimensionless)."""
+    return spec.observe_dynamic(psi, q, v)
+
+
+def static_start(specs: Sequence, guess: np.ndarray | None = None) -> np.ndarray:
+    """Static equilibrium states (q, q' = 0) of every spec, shape (2 n_dof, P).
+
+    ``guess`` (n_dof,) starts every solve (the same guess for all points keeps results
+    independent of batching). A point whose solve does not converge starts from its best
+    iterate, with a warning.
+    """
+    from ..systems.train_statics import static_equilibrium
+
+    states = []
+    for k, s in enumerate(specs):
+        eq = static_equilibrium(s, q0=guess)
+        if not eq.success:
+            log.warning("static equilibrium of point %d: %s; it starts from the last iterate", k, eq.message)
+        states.append(eq.state)
+    return np.ascontiguousarray(np.stack(states, axis=1))
+
+
+# --------------------------------------------------------------------------- streaming reduction
+class Collector:
+    """Streams records into stroboscopic samples and running statistics (and optionally keeps them).
+
+    Parameters
+    ----------
+    observe : callable
+        ``observe(psi, Y) -> {name: (N, P)}``.
+    samples_per_period : int
+    names : sequence of str, optional
+        Observables reduced (default: all that ``observe`` returns).
+    keep : bool
+        Keep every record of every observable (a response's time series).
+    spectrum_of : sequence of str
+        Observables of which the last ``spectrum_periods`` periods are kept (for spectra).
+    extra : callable, optional
+        ``extra(psi, Y)``, called with every chunk of records as well (more reductions).
+    """
+
+    def __init__(self, observe: Observe, samples_per_period: int, names: Sequence[str] | None = None, *,
+                 keep: bool = False, spectrum_of: Sequence[str] = (), spectrum_periods: int = 0,
+                 extra: Callable | None = None):
+        self.observe, self.spp, self.names, self.keep, self.extra = observe, samples_per_period, names, keep, extra
+        self.window = spectrum_periods * samples_per_period
+        self.spectrum_of = tuple(spectrum_of) if spectrum_periods else ()
+        self.strobe: dict[str, list] = {}
+        self.acc: dict[str, dict] = {}
+        self.kept: dict[str, list] = {}
+        self.psi: list = []
+        self.tail: dict[str, np.ndarray] = {}
+        self.n = 0
+
+    def __call__(self, psi, Y):
+        obs = self.observe(psi, Y)
+        names = self.names or list(obs)
+        for name in self.spectrum_of:  # keep only the last `window` samples
+            prev = self.tail.get(name)
+            joined = obs[name] if prev is None else np.concatenate([prev, obs[name]], axis=0)
+            self.tail[name] = joined[-self.window:]
+        for name in names:
+            v = obs[name]
+            self.strobe.setdefault(name, []).append(v[self.spp - 1::self.spp])
+            a = self.acc.setdefault(name, {"min": np.full(v.shape[1], np.inf), "max": np.full(v.shape[1], -np.inf),
+                                           "sum": np.zeros(v.shape[1]), "sq": np.zeros(v.shape[1])})
+            a["min"] = np.minimum(a["min"], v.min(axis=0))
+            a["max"] = np.maximum(a["max"], v.max(axis=0))
+            a["sum"] += v.sum(axis=0)
+            a["sq"] += (v * v).sum(axis=0)
+            if self.keep:
+                self.kept.setdefault(name, []).append(v)
+        if self.keep:
+            self.psi.append(np.asarray(psi, dtype=float))
+        if self.extra is not None:
+            self.extra(psi, Y)
+        self.n += len(psi)
+
+    def poincare(self) -> dict[str, np.ndarray]:
+        """Name -> stroboscopic samples (P, n_strobe)."""
+        return {k: np.concatenate(v, axis=0).T for k, v in self.strobe.items()}
+
+    def stats(self) -> dict[str, dict]:
+        """Name -> {"min", "max", "mean", "rms"} (P,) over every record (rms about the mean)."""
+        n = max(self.n, 1)
+        return {k: {"min": a["min"], "max": a["max"], "mean": a["sum"] / n,
+                    "rms": np.sqrt(np.maximum(a["sq"] / n - (a["sum"] / n) ** 2, 0.0))}
+                for k, a in self.acc.items()}
+
+    def records(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """The kept records: phases (N,) and name -> (N, P) (with ``keep``)."""
+        psi = np.concatenate(self.psi) if self.psi else np.zeros(0)
+        return psi, {k: np.concatenate(v, axis=0) for k, v in self.kept.items()}
+
+
+def integrate_points(system, y: np.ndarray, settings: PipelineSettings, collector: Collector, *,
+                     progress: ProgressCallback | None = None):
+    """Integrate ``y`` (n_state, P), advanced in place, feeding the recorded periods to ``collector``.
+
+    Returns the :class:`~herringbone.integrate.fixed_step.RunStatus` (``interrupted`` after Ctrl-C:
+    the collector holds the whole periods finished).
+    """
+    return run_chunked(system, y, steps_per_period=settings.steps_per_period,
+                       transient_periods=settings.transient_periods, recorded_periods=settings.recorded_periods,
+                       record_every=settings.record_every, on_records=collector, progress=progress)
+
+
+# --------------------------------------------------------------------------- classification and Lyapunov
+def _points(poincare: dict, keys: Sequence[str], p: int) -> np.ndarray:
+    return np.stack([poincare[k][p] for k in keys], axis=1)
+
+
+def classify_points(poincare: dict, stats: dict, settings: PipelineSettings, *, keys: Sequence[str] | None = None,
+                    valid: np.ndarray | None = None, lyapunov: np.ndarray | None = None,
+                    lyapunov_error: np.ndarray | None = None, evidence: dict | None = None) -> list[MotionClass]:
+    """Motion class of every point from its stroboscopic samples of ``keys`` (default: all).
+
+    The period tolerance is ``settings.rtol`` times the attractor's size (the largest range of the
+    classified observables over every record) plus 1e-12. Points not ``valid`` (diverged, not
+    computed) or with non-finite samples are ``unresolved``, with ``evidence``. ``lyapunov`` and
+    ``lyapunov_error`` (P,), per excitation period, where known (NaN elsewhere).
+    """
+    keys = list(keys or poincare)
+    P = poincare[keys[0]].shape[0]
+    span = np.stack([stats[k]["max"] - stats[k]["min"] for k in keys], axis=1)  # (P, n_keys)
+    out = []
+    for p in range(P):
+        pts = _points(poincare, keys, p)
+        if (valid is not None and not valid[p]) or not np.all(np.isfinite(pts)):
+            out.append(MotionClass(kind="unresolved", period=None, evidence=dict(evidence or {})))
+            continue
+        lam = None if lyapunov is None or not np.isfinite(lyapunov[p]) else float(lyapunov[p])
+        err = None if lam is None or lyapunov_error is None else float(lyapunov_error[p])
+        out.append(classify_motion(pts, lyapunov=lam, lyapunov_error=err, max_period=settings.max_period,
+                                   rtol=settings.rtol, atol=settings.rtol * float(span[p].max()) + 1e-12))
+    return out
+
+
+def lyapunov_points(system, y: np.ndarray, indices, settings: PipelineSettings):
+    """Largest Lyapunov exponents of the points ``indices`` from their states ``y`` (n_state, P).
+
+    Returns
+    -------
+    lam, err : ndarray (P,)
+        Exponent and standard error per excitation period (NaN for the other points).
+    ok : ndarray (P,) bool
+        False where the separated trajectories diverged (and for the other points).
+
+    KeyboardInterrupt propagates (the caller decides what is kept).
+    """
+    P = system.size
+    lam, err, ok = np.full(P, np.nan), np.full(P, np.nan), np.zeros(P, dtype=bool)
+    idx = np.asarray(indices, dtype=int)
+    if len(idx) == 0:
+        return lam, err, ok
+    sub = system if len(idx) == P and np.array_equal(idx, np.arange(P)) else system.take(idx)
+    r = largest_lyapunov(sub, np.ascontiguousarray(y[:, idx]), steps_per_period=settings.steps_per_period,
+                         periods=settings.lyapunov_periods)
+    lam[idx] = r.per_period
+    err[idx] = r.error * np.asarray(sub.period)
+    ok[idx] = r.success
+    return lam, err, ok
+
+
+@dataclass
+class PointsRun:
+    """Outcome of :func:`evaluate_batch` for P points.
+
+    Attributes
+    ----------
+    collector : Collector
+        Stroboscopic samples, statistics (and records) of the recorded periods finished.
+    status : RunStatus
+        Of the integration (``y`` the final states, ``diverged_at``, ``periods_done``, ``interrupted``).
+    motion : list of MotionClass
+    lyapunov, lyapunov_error : ndarray (P,)
+        Per excitation period; NaN where not computed.
+    lyapunov_ok : ndarray (P,) bool
+        The exponent was computed and its trajectories did not diverge.
+    interrupted : bool
+        Ctrl-C during the integration or the exponents (then no exponent is kept).
+    """
+
+    collector: Collector
+    status: object
+    motion: list
+    lyapunov: np.ndarray
+    lyapunov_error: np.ndarray
+    lyapunov_ok: np.ndarray
+    interrupted: bool
+
+    @property
+    def diverged(self) -> np.ndarray:
+        return np.asarray(self.status.diverged_at) >= 0
+
+
+def evaluate_batch(system, y0: np.ndarray, settings: PipelineSettings, collector: Collector, *,
+                   keys: Sequence[str] | None = None, lyapunov: str = "unsettled",
+                   progress: ProgressCallback | None = None) -> PointsRun:
+    """Integrate a batch once, classify every point and compute its largest Lyapunov exponent.
+
+    Parameters
+    ----------
+    system : System
+    y0 : ndarray (n_state, P)
+        Initial states (e.g. :func:`static_start`); copied.
+    settings : PipelineSettings
+    collector : Collector
+    keys : sequence of str, optional
+        Observables whose stroboscopic samples decide the motion class (default: all collected).
+    lyapunov : {"unsettled", "all", "none"}
+        The points whose exponent is computed: those not found periodic, every point, or none.
+        Integration interrupted (Ctrl-C): none.
+    """
+    if lyapunov not in ("unsettled", "all", "none"):
+        raise ValueError(f"lyapunov = {lyapunov!r} must be 'unsettled', 'all' or 'none'")
+    y = np.array(y0, dtype=float, order="C")
+    st = integrate_points(system, y, settings, collector, progress=progress)
+    P = system.size
+    nan = np.full(P, np.nan)
+    if not collector.strobe:  # interrupted, or every point diverged, before any record
+        return PointsRun(collector, st, [MotionClass("unresolved", None, {"diverged": True}) for _ in range(P)], nan,
+                         nan.copy(), np.zeros(P, bool), st.interrupted)
+    poincare, stats = collector.poincare(), collector.stats()
+    valid = st.diverged_at < 0
+    motion = classify_points(poincare, stats, settings, keys=keys, valid=valid, evidence={"diverged": True})
+    lam, err, ok = nan, nan.copy(), np.zeros(P, bool)
+    interrupted = st.interrupted
+    if lyapunov != "none" and not interrupted:
+        which = [p for p in range(P) if valid[p] and (lyapunov == "all" or motion[p].kind != "periodic")]
+        try:
+            lam, err, ok = lyapunov_points(system, y, which, settings)
+        except KeyboardInterrupt:
+            interrupted = True
+            log.warning("interrupted while computing Lyapunov exponents: the points are kept without them")
+        else:
+            redo = [p for p in which if ok[p] and np.isfinite(lam[p])]
+            if redo:
+                sub = classify_points({k: v[redo] for k, v in poincare.items()},
+                                      {k: {s: a[redo] for s, a in d.items()} for k, d in stats.items()}, settings,
+                                      keys=keys, lyapunov=lam[redo], lyapunov_error=err[redo])
+                for p, m in zip(redo, sub):
+                    motion[p] = m
+    return PointsRun(collector, st, motion, lam, err, ok, interrupted)
+
+
+def pick_element(names: Sequence[str], which=None, kind: str = "helix") -> str:
+    """The element ``which`` of ``names``: a name, a 1-based position (helix 1, 2 ... as the paper's
+    lines 1 and 2), or None for the first.
+
+    Raises
+    ------
+    ValueError
+        Naming the valid names.
+    """
+    names = [str(n) for n in names]
+    if which is None:
+        return names[0]
+    if isinstance(which, (int, np.integer)) and not isinstance(which, bool) and 1 <= which <= len(names):
+        return names[int(which) - 1]
+    if str(which) in names:
+        return str(which)
+    raise ValueError(f"{kind} {which!r} is not one of {', '.join(names)} (or a position 1..{len(names)})")

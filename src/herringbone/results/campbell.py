@@ -1,0 +1,158 @@
+"""The interference (Campbell) diagram of a train: natural frequencies against input speed and the order lines.
+
+The natural frequencies are those of the train linearised at its static equilibrium
+(:func:`herringbone.systems.train_statics.modal_analysis`): mean mesh stiffness of every helix in
+contact, the tangent stiffness of every loaded bearing. The model has no speed-dependent stiffness
+(no gyroscopic or centrifugal terms), so they are horizontal lines in the diagram. The excitation
+lines are orders of the input shaft speed n [rpm], f = order n/60:
+
+* every mesh, harmonics k = 1..K: order k z_d s_d (z_d the driving gear's teeth, s_d its shaft's
+  speed over the input shaft's);
+* every shaft: order s (1 for the input shaft);
+* every rolling bearing (textbook kinematics, :mod:`herringbone.model.bearing_orders`, outer ring
+  fixed): the cage (FTF), outer-race and inner-race ball-pass (BPFO, BPFI) orders times its shaft's s.
+
+A crossing is a speed n_c = 60 f_mode / order inside the range. A crossing is *critical* when a mesh
+line meets a mode whose mesh strain-energy share (summed over every helix) is at least
+``critical_share``: such a mode is excited by the mesh stiffness and transmission error and is where
+the dynamic mesh load peaks (the ISO 6336-1 main resonance is the crossing of the first mesh order with
+the gear pair's torsional mode).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from ..config.run import as_run_config
+from ..errors import ConfigError
+from ..model.bearing_orders import RollingElementSet, bearing_orders
+from ..systems.train_statics import modal_analysis
+from .base import DatasetResult
+
+__all__ = ["CampbellResult", "campbell", "order_lines"]
+
+
+def order_lines(run, spec, mesh_harmonics: int = 3) -> list[tuple[str, str, float]]:
+    """``(name, kind, order)`` of every excitation line, orders per revolution of the input shaft (-).
+
+    Kinds: ``mesh`` (name ``<mesh> x<k>``), ``shaft``, ``cage``, ``ball_pass_outer``, ``ball_pass_inner``
+    (name ``<bearing> FTF`` ...).
+    """
+    speed = spec.info["shaft_speed"]
+    shaft_of = run.train.station_shaft()
+    lines = []
+    for name, rec in spec.info["meshes"].items():
+        s_d = speed[shaft_of[run.train.gear(rec.spec.driver[0]).station]]
+        for k in range(1, mesh_harmonics + 1):
+            lines.append((f"{name} x{k}", "mesh", k * rec.geometry.z1 * s_d))
+    for sh in run.train.shafts:
+        if sh.name in speed:
+            lines.append((f"shaft {sh.name}", "shaft", speed[sh.name]))
+    sets = [(b.name, b.station, RollingElementSet(b.n_balls, b.ball_diameter_mm * 1e-3, b.pitch_diameter_mm * 1e-3,
+                                                  math.radians(b.contact_angle_deg))) for b in run.train.ball_bearings]
+    sets += [(b.name, b.station, RollingElementSet(b.n_rollers, b.roller_diameter_mm * 1e-3, b.pitch_diameter_mm * 1e-3))
+             for b in run.train.roller_bearings]
+    for name, station, geom in sets:
+        s = speed.get(shaft_of[station], 0.0)
+        o = bearing_orders(geom)
+        lines += [(f"{name} FTF", "cage", o.cage * s), (f"{name} BPFO", "ball_pass_outer", o.ball_pass_outer * s),
+                  (f"{name} BPFI", "ball_pass_inner", o.ball_pass_inner * s)]
+    return lines
+
+
+class CampbellResult(DatasetResult):
+    """A Campbell diagram: ``mode_frequency`` (mode) [Hz], ``mesh_energy`` (mode, helix),
+    ``order`` (line), ``line_frequency`` (line, rpm) [Hz], and the ``crossings`` table."""
+
+    def crossings(self) -> list[dict]:
+        """Every crossing of a line with an elastic mode inside the speed range, by speed.
+
+        Returns
+        -------
+        list of dict
+            ``line``, ``kind``, ``order``, ``mode`` (1-based), ``frequency_hz``, ``rpm``, ``mesh_energy``
+            (the mode's total mesh strain-energy share), ``critical`` (a mesh line on a mode with a mesh
+            share of at least the result's ``critical_share``).
+        """
+        ds = self.dataset
+        lo, hi = float(ds.rpm.min()), float(ds.rpm.max())
+        share = ds.mesh_energy.sum("helix").values if ds.sizes.get("helix") else np.zeros(ds.sizes["mode"])
+        out = []
+        for li, name in enumerate(ds.line.values):
+            order = float(ds.order.values[li])
+            if order <= 0.0:
+                continue
+            for m, f in enumerate(ds.mode_frequency.values):
+                if bool(ds.rigid.values[m]):
+                    continue
+                n_c = 60.0 * f / order
+                if lo <= n_c <= hi:
+                    kind = str(ds.kind.values[li])
+                    out.append({"line": str(name), "kind": kind, "order": order, "mode": m + 1,
+                                "frequency_hz": float(f), "rpm": n_c, "mesh_energy": float(share[m]),
+                                "critical": kind == "mesh" and share[m] >= ds.attrs["critical_share"]})
+        return sorted(out, key=lambda r: r["rpm"])
+
+    def plot_campbell(self, **kwargs):
+        """The interference diagram (see :func:`herringbone.plotting.campbell.plot_campbell`)."""
+        from ..plotting.campbell import plot_campbell
+
+        return plot_campbell(self.dataset, self.crossings(), **kwargs)
+
+
+def campbell(config, rpm: tuple[float, float], *, mesh_harmonics: int = 3, points: int = 201,
+             critical_share: float = 0.1) -> CampbellResult:
+    """The Campbell diagram of ``config`` over input shaft speeds ``rpm`` = (first, last) [rpm].
+
+    Parameters
+    ----------
+    config : RunConfig, HerringboneConfig or TrainConfig
+    rpm : (float, float)
+        Input shaft speed range [rpm], 0 < first < last.
+    mesh_harmonics : int
+        Mesh orders drawn per mesh, 1 to 20.
+    points : int
+        Speeds at which the lines are tabulated, 2 to 100000.
+    critical_share : float
+        Mesh strain-energy share, in (0, 1], above which a mesh crossing is critical.
+
+    Raises
+    ------
+    ConfigError
+        For a range that is not finite and positive and increasing, or an option out of range.
+    """
+    a, b = (float(v) for v in rpm)
+    problems = []
+    if not (math.isfinite(a) and math.isfinite(b) and 0.0 < a < b):
+        problems.append(f"rpm = ({a:g}, {b:g}): need 0 < first < last, both finite (input shaft speed in rpm)")
+    if not (isinstance(mesh_harmonics, int) and 1 <= mesh_harmonics <= 20):
+        problems.append(f"mesh_harmonics = {mesh_harmonics!r}: must be an integer from 1 to 20")
+    if not (isinstance(points, int) and 2 <= points <= 100000):
+        problems.append(f"points = {points!r}: must be an integer from 2 to 100000")
+    if not (0.0 < critical_share <= 1.0):
+        problems.append(f"critical_share = {critical_share!r}: must lie in (0, 1]")
+    if problems:
+        raise ConfigError(problems, "Campbell diagram")
+    run = as_run_config(config)
+    spec = run.spec()
+    modes = modal_analysis(spec)
+    lines = order_lines(run, spec, mesh_harmonics)
+    speeds = np.linspace(a, b, points)
+    orders = np.array([o for _, _, o in lines])
+    ds = xr.Dataset(
+        {"mode_frequency": (("mode",), modes.frequency_hz, {"units": "Hz", "long_name": "natural frequency"}),
+         "mesh_energy": (("mode", "helix"), modes.mesh_energy_share,
+                         {"units": "1", "long_name": "share of the mode's strain energy in each helix"}),
+         "rigid": (("mode",), modes.rigid.astype(np.int8), {"long_name": "rigid-body mode (1)"}),
+         "order": (("line",), orders, {"units": "1", "long_name": "order per input shaft revolution"}),
+         "line_frequency": (("line", "rpm"), orders[:, None] * speeds[None, :] / 60.0,
+                            {"units": "Hz", "long_name": "excitation frequency of each order line"})},
+        coords={"mode": np.arange(1, len(modes.omega) + 1), "helix": list(modes.helix_names),
+                "line": [n for n, _, _ in lines], "kind": ("line", [k for _, k, _ in lines]),
+                "rpm": ("rpm", speeds, {"units": "rpm", "long_name": "input shaft speed"})},
+        attrs={"train": spec.name, "critical_share": float(critical_share), "equilibrium": modes.equilibrium.message},
+    )
+    return CampbellResult(ds)
