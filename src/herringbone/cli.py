@@ -485,6 +485,89 @@ def campbell(
     out.print(f"[green]wrote {output}/campbell.nc, crossings.csv ({len(rows)} crossings) and the figure[/]")
 
 
+# ------------------------------------------------------------------ speed-sweep
+@app.command("speed-sweep")
+@_friendly
+def speed_sweep(
+    config_path: ConfigArg = "paper",
+    rpm: Annotated[tuple[float, float], typer.Option(help="First and last input shaft speed [rpm].")] = (1000.0, 15000.0),
+    points: Annotated[int, typer.Option(min=2, max=100000, help="Number of speeds.")] = 200,
+    torque: Annotated[Optional[float], typer.Option(help="Input torque [N m] (default: the configuration's).")] = None,
+    down: Annotated[bool, typer.Option(help="Also sweep down (hysteresis).")] = True,
+    transient: Annotated[int, typer.Option(min=0, max=MAX_TRANSIENT, help="Transient mesh periods per speed.")] = 300,
+    recorded: Annotated[int, typer.Option(min=2, max=MAX_RECORDED, help="Recorded mesh periods per speed.")] = 100,
+    output: OutputOpt = Path("out/speed_sweep"),
+    overrides: SetOpt = None,
+):
+    """Steady-state response against input speed: dynamic factor K_v (with ISO 6336-1 method B), dynamic
+    transmission error, contact, load share and bearing forces; OUTPUT/speed_sweep.nc and the figures.
+
+    After Ctrl-C, OUTPUT/speed_sweep.nc holds the speeds finished (variable 'computed'); exit code 130.
+    """
+    from .integrate.budget import bifurcation_size, record_rate
+    from .results.speed_sweep import SPEED, speed_sweep as run
+    from .results.parameters import configs_for
+
+    a, b = (_finite("--rpm", v) for v in rpm)
+    if not b > a:
+        raise ConfigError([f"--rpm {a:g} {b:g}: the last speed must be larger than the first"], "command line")
+    _distinct_values(a, b, points, f"--rpm {a!r} {b!r} with --points {points}", "widen --rpm or use fewer --points")
+    if torque is not None:
+        _finite("--torque", torque)
+    config = _load(config_path, overrides)
+    if torque is not None:
+        try:
+            config = config.with_values({"load.input_torque_Nm": torque})
+        except ConfigError as e:
+            raise ConfigError([f"--torque {torque:g}: {p}" for p in e.problems], "command line") from None
+    try:
+        ends = configs_for(config, SPEED, [a, b])
+        for cfg in ends:
+            cfg.spec()  # the speed's omega_e is checked when the train is built
+    except ConfigError as e:
+        raise ConfigError([f"--rpm {a:g} {b:g}: {p}" for p in e.problems], "command line") from None
+    spp = config.integration.steps_per_period
+    if spp % 32:
+        raise ConfigError([f"integration.steps_per_period = {spp}: the speed-sweep command samples 32 times per "
+                           "period, so it must be a multiple of 32"], "command line")
+    directions = ("up", "down") if down else ("up",)
+    n_obs = 6 * _train_size(config)["n_helices"] + 2 * len(config.train.meshes) + _train_size(config)["n_bearings"]
+    size = bifurcation_size(points=points, directions=len(directions), steps_per_period=spp,
+                            transient_periods=transient, recorded_periods=recorded, lyapunov_periods=0,
+                            observables=n_obs, spectrum_bins=0, reduce="use fewer --points or --recorded periods",
+                            n_state=_train_size(config)["n_state"])
+    size.check()
+    _output_dir(output)
+    for v, cfg in zip((a, b), ends):
+        _check_steps(cfg, f" (at --rpm {v:g})")
+    _announce(size)
+    t0 = time.perf_counter()
+    with _progress_bar("speed sweep") as bar:
+        task = bar.add_task("sweep", total=None)
+        res = run(config, (a, b), points, directions=directions, transient_periods=transient,
+                  recorded_periods=recorded, progress=lambda done, total: bar.update(task, completed=done, total=total))
+    attrs = res.dataset.attrs
+    if not attrs["interrupted"]:
+        record_rate("batch", size.work, time.perf_counter() - t0)
+    res.to_netcdf(output / "speed_sweep.nc")
+    _save(res.plot_dynamic_factor(), output / "dynamic_factor")
+    _save(res.plot_transmission_error(), output / "transmission_error")
+    _save(res.plot_contact(), output / "contact")
+    _save(res.plot_bearing_forces(), output / "bearing_forces")
+    ds = res.dataset
+    for m in res.meshes:
+        kv = ds.kv_mesh.sel(direction="up", mesh=m)
+        out.print(f"mesh {m}: largest K_v {float(kv.max()):.4g} at {res.peak_speed(m):.0f} rpm; ISO 6336-1 n_E1 = "
+                  f"{float(ds.iso_n_E1.sel(mesh=m)):.0f} rpm, largest ISO K_v {float(ds.iso_kv.sel(mesh=m).max()):.4g}")
+    out.print(f"[green]wrote {output}/speed_sweep.nc and 4 figures (PNG and SVG)[/]")
+    if attrs["interrupted"]:
+        done = ds.computed.values
+        err.print(f"[yellow]interrupted[/]: {int(done.sum())} of {len(directions) * points} speeds finished; "
+                  f"{output}/speed_sweep.nc holds them (attrs partial = {attrs['partial']}, variable 'computed')",
+                  soft_wrap=True)
+        raise typer.Exit(EXIT_INTERRUPTED)
+
+
 # ------------------------------------------------------------------ simulate
 @app.command()
 @_friendly
@@ -541,6 +624,8 @@ def simulate(
             "mesh_force": result.plot_mesh_force(n_periods=show_periods),
             "bearing_forces": result.plot_bearing_forces(n_periods=show_periods),
         }
+        if "mesh_te" in ds and float(ds.time[-1] - ds.time[0]) >= result.order_reference().mesh_period_s:
+            figures["order_spectrum"] = result.plot_order_spectrum()  # the TE of every mesh, in input-shaft orders
     for name, fig in figures.items():
         _save(fig, output / name)
     out.print(f"[green]{result.message}[/]")

@@ -318,6 +318,42 @@ class SimulationResult(DatasetResult):
 
         return plot_bearing_forces(self.dataset, **kwargs)
 
+    # order analysis (herringbone.analysis.orders)
+    def order_reference(self, mesh_harmonics: int = 3):
+        """Input shaft frequency, mesh period, order lines (:func:`~herringbone.results.campbell.order_lines`,
+        ``mesh_harmonics`` per mesh) and excitation orders of the simulated train (an ``OrderReference``)."""
+        from ..analysis.orders import train_order_reference
+        from .campbell import order_lines
+
+        if isinstance(mesh_harmonics, bool) or not (isinstance(mesh_harmonics, int) and 1 <= mesh_harmonics <= 20):
+            raise ConfigError([f"mesh_harmonics = {mesh_harmonics!r}: must be an integer from 1 to 20"],
+                              "order spectrum")
+        run = self.config
+        spec = run.spec()
+        lines = order_lines(run, spec, mesh_harmonics)
+        return train_order_reference(spec, lines, frozen_cage=run.train.cage == "frozen")
+
+    def order_spectrum(self, variable: str = "mesh_te", element=None, *, window: str | None = "auto",
+                       whole: str = "mesh", mesh_harmonics: int = 3) -> xr.Dataset:
+        """Amplitude spectrum of a recorded variable in Hz and in orders of the input shaft, with the order lines.
+
+        ``variable``: ``mesh_te``, ``dynamic_te``, ``mesh_force``, ``mesh_total_force``, ``bearing_force``
+        or any other time history of the dataset; ``element``: a name (or names) along its element dimension.
+        Window and record cut: :func:`herringbone.analysis.orders.order_spectrum`, which returns the dataset.
+        """
+        from ..analysis.orders import order_spectrum
+
+        return order_spectrum(self.dataset, variable, self.order_reference(mesh_harmonics), element=element,
+                              window=window, whole=whole)
+
+    def plot_order_spectrum(self, variable: str = "mesh_te", element=None, *, window: str | None = "auto",
+                            whole: str = "mesh", mesh_harmonics: int = 3, **kwargs):
+        """The order spectrum with its lines labelled (:func:`herringbone.plotting.orders.plot_order_spectrum`)."""
+        from ..plotting.orders import plot_order_spectrum
+
+        return plot_order_spectrum(self.order_spectrum(variable, element, window=window, whole=whole,
+                                                       mesh_harmonics=mesh_harmonics), **kwargs)
+
 
 def _initial_state(start, eq: TrainEquilibrium, n_state: int) -> np.ndarray:
     if isinstance(start, str):

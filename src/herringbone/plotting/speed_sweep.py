@@ -1,0 +1,106 @@
+"""Figures of a speed sweep (:mod:`herringbone.results.speed_sweep`): axes in rpm, N and um."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+__all__ = ["plot_dynamic_factor", "plot_transmission_error", "plot_contact", "plot_bearing_forces"]
+
+_DIRECTION_STYLE = {"up": "-", "down": "--"}
+_RANGE_COLOR = {"subcritical": "0.95", "main_resonance": "#fde0dd", "intermediate": "#fff5e6",
+                "supercritical": "#e8f4ea"}
+
+
+def _by_direction(ax, ds: xr.Dataset, var: str, dim: str, scale: float = 1.0, label: str = "") -> None:
+    for d in ds.direction.values:
+        for name in ds[dim].values:
+            y = ds[var].sel(direction=d, **{dim: name}).values * scale
+            ax.plot(ds.rpm.values, y, _DIRECTION_STYLE.get(str(d), "-"), lw=1.2,
+                    label=f"{label}{name} ({d})")
+
+
+def _iso_ranges(ax, ds: xr.Dataset, mesh) -> None:
+    """Shade the ISO 6336-1 speed ranges of ``mesh`` and mark n_E1."""
+    rpm, rng = ds.rpm.values, ds.iso_range.sel(mesh=mesh).values
+    edges = np.concatenate([[rpm[0]], 0.5 * (rpm[1:] + rpm[:-1]), [rpm[-1]]])
+    for k, r in enumerate(rng):
+        ax.axvspan(edges[k], edges[k + 1], color=_RANGE_COLOR.get(str(r), "white"), lw=0, zorder=0)
+    n_e1 = float(ds.iso_n_E1.sel(mesh=mesh))
+    if rpm[0] <= n_e1 <= rpm[-1]:
+        ax.axvline(n_e1, color="tab:red", ls=":", lw=1)
+        ax.text(n_e1, 1.0, " ISO n_E1", transform=ax.get_xaxis_transform(), va="top", fontsize=8, color="tab:red")
+
+
+def plot_dynamic_factor(ds: xr.Dataset, *, mesh=None, ax=None):
+    """Model K_v (peak dynamic / static mesh force) of ``mesh`` (default every mesh) and its helices against
+    input speed [rpm], with ISO 6336-1 method B K_v on the same axes and its speed ranges shaded (first mesh)."""
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 5), constrained_layout=True)
+    meshes = [mesh] if mesh is not None else list(ds.mesh.values)
+    _iso_ranges(ax, ds, meshes[0])
+    for m in meshes:
+        for d in ds.direction.values:
+            ax.plot(ds.rpm.values, ds.kv_mesh.sel(direction=d, mesh=m).values, _DIRECTION_STYLE.get(str(d), "-"),
+                    lw=1.5, label=f"model K_v {m} ({d})")
+        ax.plot(ds.rpm.values, ds.iso_kv.sel(mesh=m).values, "k-.", lw=1.2, label=f"ISO 6336-1 method B {m}")
+    helices = [h for h in ds.helix.values if any(str(h).startswith(f"{m}.") for m in meshes)]
+    for h in helices:
+        ax.plot(ds.rpm.values, ds.kv_helix.sel(direction=ds.direction.values[0], helix=h).values, ":", lw=1,
+                label=f"model K_v helix {h}")
+    ax.set_xlabel("input shaft speed [rpm]")
+    ax.set_ylabel("dynamic factor K_v [-]")
+    torque = ds.attrs.get("input_torque_Nm", float("nan"))
+    ax.set_title(f"{ds.attrs.get('train', '')}: dynamic factor at {torque:.4g} N m")
+    ax.legend(fontsize=7)
+    return ax.figure
+
+
+def plot_transmission_error(ds: xr.Dataset, *, ax=None):
+    """Dynamic transmission error of every mesh: peak-to-peak and rms about the mean [um] against speed."""
+    if ax is None:
+        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    _by_direction(ax[0], ds, "dte_pp_mesh", "mesh")
+    _by_direction(ax[1], ds, "dte_rms_mesh", "mesh")
+    ax[0].set_ylabel("DTE peak to peak [um]")
+    ax[1].set_ylabel("DTE rms [um]")
+    ax[1].set_xlabel("input shaft speed [rpm]")
+    ax[0].legend(fontsize=7)
+    return ax[0].figure
+
+
+def plot_contact(ds: xr.Dataset, *, direction: str = "up", ax=None):
+    """Fractions of time in tooth separation and in back-side contact, and the load share, of every helix."""
+    if ax is None:
+        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    sel = ds.sel(direction=direction)
+    for h in ds.helix.values:
+        ax[0].plot(ds.rpm.values, sel.separation_fraction.sel(helix=h).values, "-", label=f"separation {h}")
+        ax[0].plot(ds.rpm.values, sel.backside_fraction.sel(helix=h).values, "--", label=f"back side {h}")
+        ax[1].plot(ds.rpm.values, sel.load_share.sel(helix=h).values, "-", label=str(h))
+    ax[0].set_ylabel("fraction of time [-]")
+    ax[1].set_ylabel("load share of the helix [-]")
+    ax[1].set_xlabel("input shaft speed [rpm]")
+    ax[0].legend(fontsize=7)
+    ax[1].legend(fontsize=7)
+    return ax[0].figure
+
+
+def plot_bearing_forces(ds: xr.Dataset, *, direction: str = "up", ax=None):
+    """Peak (solid) and rms (dashed) radial reaction of every bearing [N] against speed."""
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 5), constrained_layout=True)
+    sel = ds.sel(direction=direction)
+    if "bearing_force_max" in ds:
+        for b in ds.bearing.values:
+            line, = ax.plot(ds.rpm.values, sel.bearing_force_max.sel(bearing=b).values, "-", label=f"{b} peak")
+            ax.plot(ds.rpm.values, sel.bearing_force_rms.sel(bearing=b).values, "--", color=line.get_color(),
+                    label=f"{b} rms")
+        ax.legend(fontsize=7, ncol=2)
+    ax.set_xlabel("input shaft speed [rpm]")
+    ax.set_ylabel("bearing reaction [N]")
+    return ax.figure

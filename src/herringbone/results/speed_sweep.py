@@ -1,0 +1,398 @@
+"""Steady-state response of a gear train against input shaft speed, in engineering units.
+
+:func:`speed_sweep` sweeps ``excitation.input_speed_rpm`` up and down with continuation (the
+bifurcation machinery, :func:`herringbone.analysis.bifurcation.sweep`, with an extended observation
+:func:`speed_observables`) at a fixed input torque, and returns a :class:`SpeedSweepResult` whose
+dataset (coordinates ``direction``, ``rpm`` [rpm], ``helix``, ``mesh``, ``bearing``) holds, in SI
+units (lengths of the transmission error in um):
+
+per helix (direction, rpm, helix) and per mesh (direction, rpm, mesh; a herringbone mesh is the
+sum of its two helices' forces, the mean of their transmission errors):
+
+* ``kv_helix``, ``kv_mesh``: the dynamic factor K_v = peak dynamic mesh force / static mesh force
+  (the static force from :func:`herringbone.systems.train_statics.static_equilibrium` at the same
+  torque, ``static_force_helix`` / ``static_force_mesh`` [N]);
+* ``force_{max,min,mean,rms}_{helix,mesh}`` [N]: dynamic mesh force statistics (rms about the mean);
+* ``dte_pp_{helix,mesh}``, ``dte_rms_{helix,mesh}``, ``dte_mean_{helix,mesh}`` [um]: the dynamic
+  transmission error G q (peak-to-peak, rms about its mean, mean);
+* ``separation_fraction``, ``backside_fraction`` (helix): fraction of the recorded time with the
+  teeth apart (|delta| <= b) and in back-side contact (delta < -b);
+* ``load_share`` (helix): the helix's mean force over its mesh's mean force;
+
+per bearing (direction, rpm, bearing): ``bearing_force_max``, ``bearing_force_rms`` (root mean
+square, not about the mean) and ``bearing_force_mean`` of the radial reaction magnitude [N];
+
+on the same speed axis (rpm, mesh), ISO 6336-1:2019 method B
+(:func:`herringbone.model.dynamic_factor.iso_dynamic_factor_sweep`) for the same pair and load:
+``iso_kv``, ``iso_resonance_ratio`` N and ``iso_range``, and per mesh ``iso_n_E1`` (input shaft
+rpm) and ``iso_N_S``; plus the motion ``regime``, ``contact`` regime, ``period``, ``diverged``,
+``computed`` and the stroboscopic samples of the bifurcation result (:func:`sweep_dataset`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..analysis.bifurcation import sweep
+from ..analysis.classify import MotionClass
+from ..analysis.pipeline import PipelineSettings, classify_points, helix_names, mesh_observables
+from ..config.run import as_run_config
+from ..errors import ConfigError, SimulationDiverged
+from ..integrate.fixed_step import ProgressCallback
+from ..model.dynamic_factor import GearAccuracy, iso_dynamic_factor_sweep
+from ..model.elements import helical_mesh
+from ..systems.train_statics import static_equilibrium
+from .base import DatasetResult
+from .bifurcation import sweep_dataset
+from .parameters import StudyParameter, static_initial, train_builder
+from .simulation import mesh_helices, steps_needed, suggested_steps_advice
+
+__all__ = ["SpeedSweepResult", "speed_sweep", "speed_observables", "SPEED"]
+
+#: The swept parameter: the input shaft speed (both configuration formats).
+SPEED = StudyParameter("speed", ("excitation.input_speed_rpm",), "input shaft speed", "rpm")
+
+
+def _bearings(spec) -> list[tuple[str, int, str]]:
+    """``(family, position, name)`` of every element reporting a ``bearing_force``, in the order of
+    :func:`herringbone.results.simulation.state_dataset`."""
+    out = []
+    probe = spec.observe_dynamic(np.zeros(1), np.zeros((spec.n_dof, 1)), np.zeros((spec.n_dof, 1)))
+    for fam, o in probe.items():
+        if "bearing_force" in o:
+            out += [(fam, k, n) for k, n in enumerate(spec.families[fam].names)]
+    return out
+
+
+def speed_observables(system, psi: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
+    """The observation of a speed sweep: every name (N, P), dimensionless (lengths per L, forces per k_ref L).
+
+    ``delta.<h>`` and ``ddelta.<h>`` (:func:`~herringbone.analysis.pipeline.mesh_observables`);
+    ``force.<h>`` the dynamic mesh force, ``te.<h>`` the dynamic TE G q, ``sep.<h>`` 1 while the
+    teeth are apart, ``back.<h>`` 1 in back-side contact, of every helix h; ``mforce.<m>`` (sum of the
+    helices) and ``mte.<m>`` (their mean) of every mesh m; ``bforce.<b>`` the magnitude of the radial
+    reaction of every bearing b. ``Y`` (N, n_state, P) records at reference-mesh phases ``psi`` (N,).
+    """
+    out = mesh_observables(system, psi, Y)
+    spec0 = system.specs[0]
+    names = helix_names(spec0)
+    groups = mesh_helices(spec0)
+    bearings = _bearings(spec0)
+    extra = ([f"{k}.{h}" for k in ("force", "te", "sep", "back") for h in names]
+             + [f"{k}.{m}" for k in ("mforce", "mte") for m in groups] + [f"bforce.{b}" for _, _, b in bearings])
+    out.update({k: np.empty((len(psi), system.size)) for k in extra})
+    n = spec0.n_dof
+    for p, spec in enumerate(system.specs):
+        q, v = np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T)
+        obs = spec.observe_dynamic(psi, q, v)
+        mesh = obs[helical_mesh.FAMILY]
+        b = spec.families[helical_mesh.FAMILY].per_point["b"][:, None]
+        delta = mesh["mesh_deflection"]
+        contact = (np.abs(delta) > b) | (b == 0.0)  # the rule of helical_mesh.in_contact
+        for e, h in enumerate(names):
+            out[f"force.{h}"][:, p] = mesh["mesh_force"][e]
+            out[f"te.{h}"][:, p] = mesh["dynamic_te"][e]
+            out[f"sep.{h}"][:, p] = ~contact[e]
+            out[f"back.{h}"][:, p] = contact[e] & (delta[e] < -b[e])
+        for m, idx in groups.items():
+            out[f"mforce.{m}"][:, p] = mesh["mesh_force"][idx].sum(axis=0)
+            out[f"mte.{m}"][:, p] = mesh["dynamic_te"][idx].mean(axis=0)
+        for fam, k, name in bearings:
+            out[f"bforce.{name}"][:, p] = np.hypot(*obs[fam]["bearing_force"][k])
+    return out
+
+
+class SpeedSweepResult(DatasetResult):
+    """A speed sweep (see the module docstring for the variables) and its figures."""
+
+    @property
+    def helices(self) -> list[str]:
+        return [str(h) for h in self.dataset.helix.values]
+
+    @property
+    def meshes(self) -> list[str]:
+        return [str(m) for m in self.dataset.mesh.values]
+
+    def peak_speed(self, mesh=None, direction: str = "up") -> float:
+        """Input speed [rpm] of the largest K_v of ``mesh`` (name; default the first) in ``direction``."""
+        kv = self.dataset.kv_mesh.sel(direction=direction, mesh=mesh or self.meshes[0])
+        if not np.any(np.isfinite(kv.values)):
+            return float("nan")
+        return float(kv.rpm[int(np.nanargmax(kv.values))])
+
+    def plot_dynamic_factor(self, **kwargs):
+        """K_v of every mesh against speed with ISO 6336-1 method B on the same axes."""
+        from ..plotting.speed_sweep import plot_dynamic_factor
+
+        return plot_dynamic_factor(self.dataset, **kwargs)
+
+    def plot_transmission_error(self, **kwargs):
+        """Dynamic transmission error peak-to-peak and rms [um] against speed."""
+        from ..plotting.speed_sweep import plot_transmission_error
+
+        return plot_transmission_error(self.dataset, **kwargs)
+
+    def plot_contact(self, **kwargs):
+        """Fractions of time in tooth separation and back-side contact, and the load share of each helix."""
+        from ..plotting.speed_sweep import plot_contact
+
+        return plot_contact(self.dataset, **kwargs)
+
+    def plot_bearing_forces(self, **kwargs):
+        """Peak and rms reaction of every bearing [N] against speed."""
+        from ..plotting.speed_sweep import plot_bearing_forces
+
+        return plot_bearing_forces(self.dataset, **kwargs)
+
+
+def _check(rpm, points, torque, directions) -> tuple[float, float]:
+    problems = []
+    try:
+        a, b = (float(v) for v in rpm)
+    except (TypeError, ValueError):
+        raise ConfigError([f"rpm = {rpm!r}: give (first, last) input shaft speeds in rpm"], "speed sweep") from None
+    if not (math.isfinite(a) and math.isfinite(b) and 0.0 < a < b):
+        problems.append(f"rpm = ({a:g}, {b:g}): need 0 < first < last, both finite (input shaft speed in rpm; "
+                        "a range that crosses zero reverses the rotation, which the model does not describe)")
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or not 2 <= points <= 100000:
+        problems.append(f"points = {points!r}: must be an integer from 2 to 100000")
+    if torque is not None and not (isinstance(torque, (int, float, np.number)) and math.isfinite(torque)
+                                   and torque > 0.0):
+        problems.append(f"torque = {torque!r}: the input torque must be a finite number > 0 N m (zero or a "
+                        "negative torque unloads or reverses the mesh)")
+    if not directions or any(d not in ("up", "down") for d in directions) or len(set(directions)) < len(directions):
+        problems.append(f"directions = {directions!r}: give 'up' and/or 'down', each once")
+    if problems:
+        raise ConfigError(problems, "speed sweep")
+    return a, b
+
+
+def _iso(run, spec, meshes: list[str], rpm: np.ndarray, accuracy: GearAccuracy | None) -> dict:
+    """ISO 6336-1 method B K_v of every mesh at input speeds ``rpm``: variables (rpm, mesh) and (mesh)."""
+    speed = spec.info["shaft_speed"]
+    shaft_of = run.train.station_shaft()
+    t_in = spec.info.get("input_torque")
+    kv, ratio, rng, n_e1, n_s = [], [], [], [], []
+    for name in meshes:
+        rec = spec.info["meshes"][name]
+        s_d = speed[shaft_of[run.train.gear(rec.spec.driver[0]).station]]
+        j = spec.info["gear_inertia"]
+        f_t = t_in / s_d / rec.geometry.r1  # total over the helices (the power through the driving shaft)
+        r = iso_dynamic_factor_sweep(rec.geometry, rec.iso, inertia_pinion=j[rec.spec.driver[0]],
+                                     inertia_gear=j[rec.spec.driven[0]], tangential_load=f_t,
+                                     pinion_speeds=rpm * s_d * math.pi / 30.0, helices=rec.spec.n_helices,
+                                     accuracy=accuracy)
+        kv.append(r.K_v), ratio.append(r.N), rng.append(r.range), n_e1.append(r.n_E1_rpm / s_d), n_s.append(r.N_S)
+    dims = ("rpm", "mesh")
+    return {
+        "iso_kv": (dims, np.stack(kv, axis=1), {"long_name": "ISO 6336-1:2019 method B dynamic factor K_v",
+                                                "units": "1"}),
+        "iso_resonance_ratio": (dims, np.stack(ratio, axis=1), {"long_name": "ISO resonance ratio N = n1/n_E1",
+                                                                "units": "1"}),
+        "iso_range": (dims, np.stack(rng, axis=1).astype(str),
+                      {"long_name": "ISO speed range: subcritical, main_resonance, intermediate or supercritical"}),
+        "iso_n_E1": (("mesh",), np.array(n_e1), {"long_name": "ISO resonance speed n_E1 as input shaft speed",
+                                                 "units": "rpm"}),
+        "iso_N_S": (("mesh",), np.array(n_s), {"long_name": "ISO lower limit N_S of the main resonance range",
+                                               "units": "1"}),
+    }
+
+
+def _variables(runs, spec, eq, helices, groups, bearings) -> dict:
+    """The engineering variables of the sweeps ``runs`` (one per direction) in SI; ``eq`` the static
+    equilibrium of ``spec`` (the model has no speed-dependent terms: one for every speed)."""
+    sc = spec.scales
+    f_static = np.asarray(eq.outputs[helical_mesh.FAMILY]["mesh_force"], dtype=float) * sc.force
+    f_static_mesh = np.array([f_static[idx].sum() for idx in groups.values()])
+
+    def stack(keys, stat, scale=1.0):  # (direction, rpm, element)
+        return np.stack([np.stack([r.stats[k][stat] for k in keys], axis=1) for r in runs]) * scale
+
+    hd, md, bd = ("direction", "rpm", "helix"), ("direction", "rpm", "mesh"), ("direction", "rpm", "bearing")
+    um = sc.length * 1e6
+    data = {"static_force_helix": (("helix",), f_static, {"long_name": "static mesh force", "units": "N"}),
+            "static_force_mesh": (("mesh",), f_static_mesh, {"long_name": "static mesh force", "units": "N"})}
+    for suffix, dims, fk, tk, static, keys in (
+            ("helix", hd, "force", "te", f_static, helices), ("mesh", md, "mforce", "mte", f_static_mesh, groups)):
+        fkeys, tkeys = [f"{fk}.{x}" for x in keys], [f"{tk}.{x}" for x in keys]
+        for k in ("max", "min", "mean", "rms"):
+            data[f"force_{k}_{suffix}"] = (dims, stack(fkeys, k, sc.force),
+                                           {"long_name": f"{k} of the dynamic mesh force"
+                                                         f"{' (about the mean)' if k == 'rms' else ''}", "units": "N"})
+        with np.errstate(invalid="ignore", divide="ignore"):
+            data[f"kv_{suffix}"] = (dims, data[f"force_max_{suffix}"][1] / static[None, None, :],
+                                    {"long_name": "dynamic factor K_v: peak dynamic / static mesh force",
+                                     "units": "1"})
+        data[f"dte_pp_{suffix}"] = (dims, (stack(tkeys, "max") - stack(tkeys, "min")) * um,
+                                    {"long_name": "dynamic transmission error, peak to peak", "units": "um"})
+        data[f"dte_rms_{suffix}"] = (dims, stack(tkeys, "rms", um),
+                                     {"long_name": "dynamic transmission error, rms about its mean", "units": "um"})
+        data[f"dte_mean_{suffix}"] = (dims, stack(tkeys, "mean", um),
+                                      {"long_name": "dynamic transmission error, mean", "units": "um"})
+    data["separation_fraction"] = (hd, stack([f"sep.{h}" for h in helices], "mean"),
+                                   {"long_name": "fraction of the time with the teeth apart (|delta| <= b)",
+                                    "units": "1"})
+    data["backside_fraction"] = (hd, stack([f"back.{h}" for h in helices], "mean"),
+                                 {"long_name": "fraction of the time in back-side contact (delta < -b)", "units": "1"})
+    share = np.full_like(data["force_mean_helix"][1], np.nan)
+    for m, idx in enumerate(groups.values()):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            share[:, :, idx] = data["force_mean_helix"][1][:, :, idx] / data["force_mean_mesh"][1][:, :, m:m + 1]
+    data["load_share"] = (hd, share, {"long_name": "mean force of the helix over the mean force of its mesh",
+                                      "units": "1"})
+    if bearings:
+        bkeys = [f"bforce.{b}" for _, _, b in bearings]
+        mean, std = stack(bkeys, "mean", sc.force), stack(bkeys, "rms", sc.force)
+        data["bearing_force_max"] = (bd, stack(bkeys, "max", sc.force),
+                                     {"long_name": "peak radial bearing reaction |F|", "units": "N"})
+        data["bearing_force_rms"] = (bd, np.sqrt(mean**2 + std**2),
+                                     {"long_name": "root mean square of the radial bearing reaction |F|", "units": "N"})
+        data["bearing_force_mean"] = (bd, mean, {"long_name": "mean radial bearing reaction |F|", "units": "N"})
+    return data
+
+
+def _reclassify(result, settings: PipelineSettings, keys: list[str]):
+    """The motion classes from the mesh deflections alone (as :func:`~herringbone.results.bifurcation.bifurcation`
+    classifies), not from every observable of the sweep."""
+    valid = result.completed & ~result.diverged if result.completed is not None else ~result.diverged
+    motion = classify_points(result.poincare, result.stats, settings, keys=keys, valid=valid)
+    for i in np.flatnonzero(~valid):
+        motion[i] = MotionClass(kind="unresolved", period=None,
+                                evidence={"diverged": bool(result.diverged[i]), "computed": bool(valid[i])})
+    return dataclasses.replace(result, motion=motion)
+
+
+def speed_sweep(
+    config,
+    rpm: tuple[float, float],
+    points: int = 200,
+    *,
+    torque: float | None = None,
+    directions: tuple[str, ...] = ("up", "down"),
+    transient_periods: int = 300,
+    recorded_periods: int = 100,
+    steps_per_period: int | None = None,
+    samples_per_period: int = 32,
+    lanes: int = 64,
+    accuracy: GearAccuracy | None = None,
+    progress: ProgressCallback | None = None,
+) -> SpeedSweepResult:
+    """Steady-state response of ``config`` at ``points`` input speeds from ``rpm[0]`` to ``rpm[1]``.
+
+    Parameters
+    ----------
+    config : RunConfig, HerringboneConfig or TrainConfig
+    rpm : (float, float)
+        First and last input shaft speed [rpm], 0 < first < last.
+    points : int
+        Speeds, evenly spaced, 2 to 100000.
+    torque : float, optional
+        Input torque [N m], > 0 (``load.input_torque_Nm``); default the configuration's load.
+    directions : tuple of {"up", "down"}
+        Sweep directions (continuation: the state is carried from one speed to the next).
+    transient_periods, recorded_periods : int
+        Mesh periods discarded and recorded at every speed.
+    steps_per_period : int, optional
+        RK4 steps per mesh period (default the configuration's); a multiple of ``samples_per_period``.
+    samples_per_period : int
+        Samples per mesh period for the statistics.
+    lanes : int
+        Continuation lanes integrated in parallel (:func:`~herringbone.analysis.bifurcation.sweep`).
+    accuracy : GearAccuracy, optional
+        Deviations and material of the ISO 6336-1 K_v (default ``GearAccuracy()``: grade 6, case hardened).
+    progress : callable, optional
+        ``progress(done, total)``.
+
+    Returns
+    -------
+    SpeedSweepResult
+        After Ctrl-C once some speeds are finished: those, with ``attrs["interrupted"] = 1``,
+        ``attrs["partial"] = 1`` and the variable ``computed``.
+
+    Raises
+    ------
+    ConfigError
+        A speed range that is not positive and increasing, a torque <= 0, a speed outside the range of
+        ``excitation.frequency_ratio``, or another invalid option (each named).
+    SimulationDiverged
+        If every speed diverged (with the step to try).
+    """
+    a, b = _check(rpm, points, torque, directions)
+    run = as_run_config(config)
+    if torque is not None:
+        try:
+            run = run.with_values({"load.input_torque_Nm": float(torque)})
+        except ConfigError as e:
+            raise ConfigError([f"torque = {torque!r}: {p}" for p in e.problems], "speed sweep") from None
+    values = np.linspace(a, b, points)
+    if not np.all(np.diff(values) > 0):
+        raise ConfigError([f"rpm = ({a!r}, {b!r}) with points = {points}: the speeds are not distinct in double "
+                           "precision; widen the range or use fewer points"], "speed sweep")
+    spp = steps_per_period or run.integration.steps_per_period
+    if spp % samples_per_period:
+        raise ConfigError([f"steps_per_period = {spp}: must be a multiple of samples_per_period = "
+                           f"{samples_per_period}"], "speed sweep")
+    build = train_builder(run, SPEED)
+    try:
+        first = build(values[:1]).specs[0]
+        build(values[-1:])
+    except ConfigError as e:
+        raise ConfigError([f"rpm = ({a:g}, {b:g}): {p}" for p in e.problems], "speed sweep") from None
+    if first.info.get("input_torque") is None or not first.info["input_torque"] > 0.0:
+        raise ConfigError([f"torque: the configuration has no positive input torque "
+                           f"({first.info.get('input_torque')!r} N m); give torque > 0"], "speed sweep")
+    helices = list(helix_names(first))
+    if not helices:
+        raise ConfigError(["config: the train has no mesh; a speed sweep reports mesh forces"], "speed sweep")
+    groups = mesh_helices(first)
+    bearings = _bearings(first)
+    observables = list(speed_observables(build(values[:1]), np.zeros(1),
+                                         np.zeros((1, 2 * first.n_dof, 1))))
+    runs, interrupted = [], False
+    for k, direction in enumerate(directions):
+        def prog(done, total, k=k):
+            if progress is not None:
+                progress(k * total + done, len(directions) * total)
+
+        try:
+            res = sweep(build, values, initial=static_initial, steps_per_period=spp,
+                        transient_periods=transient_periods, recorded_periods=recorded_periods,
+                        samples_per_period=samples_per_period, observables=observables,
+                        classify_on=f"delta.{helices[0]}", direction=direction, lanes=lanes, progress=prog,
+                        observe=speed_observables)  # classified again below on every helix's delta, ddelta
+        except KeyboardInterrupt:
+            if not runs:
+                raise
+            interrupted = True
+            break
+        except SimulationDiverged as e:
+            _, needed = steps_needed(first)
+            raise SimulationDiverged(f"{e} {suggested_steps_advice(spp, needed)}", e.time, e.period) from None
+        settings = PipelineSettings(spp, transient_periods, recorded_periods, samples_per_period)
+        runs.append(_reclassify(res, settings, [f"{q}.{h}" for q in ("delta", "ddelta") for h in helices]))
+        if res.interrupted:
+            interrupted = True
+            break
+    b_half = np.broadcast_to(first.families[helical_mesh.FAMILY].per_point["b"], (points, len(helices)))
+    ds = sweep_dataset(runs, helices, b_half).rename({"value": "rpm"})
+    ds = ds.assign_coords(rpm=("rpm", values, {"long_name": "input shaft speed", "units": "rpm"}),
+                          mesh=("mesh", list(groups), {"long_name": "mesh (a herringbone mesh: both helices)"}),
+                          bearing=("bearing", [n for _, _, n in bearings]),
+                          bearing_family=("bearing", [f for f, _, _ in bearings]))
+    eq = static_equilibrium(first)
+    ds = ds.assign(_variables(runs, first, eq, helices, groups, bearings))
+    ds = ds.assign(_iso(run, first, list(groups), values, accuracy))
+    sc = first.scales
+    ds.attrs.update({
+        "title": "herringbone speed sweep", "train": first.name, "input_torque_Nm": float(first.info["input_torque"]),
+        "mesh_frequency_per_rpm_hz": float(sc.omega_m / (2 * math.pi) / a),
+        "steps_per_period": spp, "transient_periods": transient_periods, "recorded_periods": recorded_periods,
+        "samples_per_period": samples_per_period, "lanes": lanes, "length_scale_m": sc.length,
+        "config_toml": run.to_toml(comments=False), "interrupted": int(interrupted), "partial": int(interrupted),
+        "directions_requested": ",".join(directions),
+        "static_equilibrium": eq.message,
+    })
+    return SpeedSweepResult(ds)
