@@ -11,6 +11,12 @@ Before computing, every command checks its output folder, and the long ones prin
 estimate of their time and memory and refuse a run that cannot fit in memory
 (:mod:`herringbone.integrate.budget`). Every file is written to a temporary name and
 renamed into place (:mod:`herringbone.io.atomic`).
+
+Progress goes to the standard error: a rich bar on a terminal; otherwise (a log file, a
+pipe) one plain line at most every 10 s with the count done, the rate and the time left,
+and a last line when it finished (:func:`_progress_bar`). Messages are never broken inside
+a word (soft wrap); off a terminal the console is ``COLUMNS`` wide if set, else 120
+characters, so tables keep their rows. ``herringbone --version`` prints the version.
 """
 
 from __future__ import annotations
@@ -26,11 +32,12 @@ from typing import Annotated, Optional
 
 import click
 import typer
-from rich.console import Console
 from rich.table import Table
 
+from . import console
 from .config import parse_overrides
-from .errors import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OUTPUT, EXIT_USER, ConfigError, HerringboneError, OutputError
+from .console import progress_bar as _progress_bar
+from .errors import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OUTPUT, EXIT_USER, ConfigError, HerringboneError
 
 app = typer.Typer(
     name="herringbone",
@@ -42,45 +49,7 @@ app = typer.Typer(
 config_app = typer.Typer(help="Show or check configurations.", no_args_is_help=True)
 app.add_typer(config_app, name="config")
 
-class _Stdout:
-    """The standard output as it is at the time of a write (so tests can capture it), with write errors named.
-
-    An :class:`OSError` while writing (``> /dev/full``, a closed pipe) becomes an
-    :class:`~herringbone.errors.OutputError` naming the standard output, instead of an internal error.
-    """
-
-    def __getattr__(self, name):
-        return getattr(sys.stdout, name)
-
-    def _guard(self, op, *args):
-        try:
-            return op(*args)
-        except OSError as e:
-            import errno
-            import os
-
-            if isinstance(e, BrokenPipeError):  # nobody reads any more: no second error when Python exits
-                try:
-                    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-                except (OSError, ValueError, AttributeError):
-                    pass
-                reason = "the program reading it has closed it (broken pipe)"
-            elif e.errno == errno.ENOSPC:
-                reason = "no space left on the device it is redirected to"
-            else:
-                reason = e.strerror or str(e)
-            raise OutputError("the standard output", reason) from None
-
-    def write(self, text: str) -> int:
-        return self._guard(sys.stdout.write, text)
-
-    def flush(self) -> None:
-        self._guard(sys.stdout.flush)
-
-
-_STDOUT = _Stdout()
-out = Console(file=_STDOUT)
-err = Console(stderr=True)
+_STDOUT, out, err = console.STDOUT, console.out, console.err
 log = logging.getLogger("herringbone")
 
 ConfigArg = Annotated[str, typer.Argument(help="TOML configuration file (flat or train), or a built-in name: paper, "
@@ -299,22 +268,24 @@ class _StderrHandler(logging.StreamHandler):
         pass
 
 
+def _show_version(value: bool) -> None:
+    """``--version``: print ``herringbone <version>`` (the installed package's) and exit 0."""
+    if value:
+        from . import __version__
+
+        _write_stdout(f"herringbone {__version__}\n")
+        raise typer.Exit(0)
+
+
 @app.callback()
-def _main(verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Log progress details.")] = False):
+def _main(verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Log progress details.")] = False,
+          version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_show_version,
+                                                help="Print the version and exit.")] = False):
     if not any(isinstance(h, _StderrHandler) for h in log.handlers):
         handler = _StderrHandler()
         handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
         log.addHandler(handler)
     log.setLevel(logging.INFO if verbose else logging.WARNING)
-
-
-def _progress_bar(label: str, unit: str = "%"):
-    """A progress bar on stderr, shown only on a terminal (quiet in tests, pipes and logs)."""
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
-    return Progress(TextColumn(f"[bold]{label}[/]"), BarColumn(), TextColumn("{task.percentage:>5.1f} %"),
-                    TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=True,
-                    disable=not err.is_terminal)
 
 
 def _save(fig, path: Path) -> None:
@@ -554,12 +525,14 @@ def speed_sweep(
     _save(res.plot_transmission_error(), output / "transmission_error")
     _save(res.plot_contact(), output / "contact")
     _save(res.plot_bearing_forces(), output / "bearing_forces")
+    _save(res.plot_order_map(), output / "order_map")
+    _save(res.plot_axial(), output / "axial")
     ds = res.dataset
     for m in res.meshes:
         kv = ds.kv_mesh.sel(direction="up", mesh=m)
         out.print(f"mesh {m}: largest K_v {float(kv.max()):.4g} at {res.peak_speed(m):.0f} rpm; ISO 6336-1 n_E1 = "
                   f"{float(ds.iso_n_E1.sel(mesh=m)):.0f} rpm, largest ISO K_v {float(ds.iso_kv.sel(mesh=m).max()):.4g}")
-    out.print(f"[green]wrote {output}/speed_sweep.nc and 4 figures (PNG and SVG)[/]")
+    out.print(f"[green]wrote {output}/speed_sweep.nc and 6 figures (PNG and SVG)[/]")
     if attrs["interrupted"]:
         done = ds.computed.values
         err.print(f"[yellow]interrupted[/]: {int(done.sum())} of {len(directions) * points} speeds finished; "
@@ -607,7 +580,7 @@ def simulate(
         _check_steps(config)
     _announce(size)
     t0 = time.perf_counter()
-    with _progress_bar("simulate") as bar:
+    with _progress_bar("simulate", "periods") as bar:
         task = bar.add_task("simulate", total=None)
         result = run(config, method=method, transient_periods=transient, recorded_periods=periods,
                      progress=lambda done, total: bar.update(task, completed=done, total=total))
@@ -738,7 +711,7 @@ def bifurcation(
         _check_steps(cfg, f" (at --param {param} = {v:g})")
     _announce(size)
     t0 = time.perf_counter()
-    with _progress_bar(f"bifurcation {param}") as bar:
+    with _progress_bar(f"bifurcation {param}", "periods") as bar:
         task = bar.add_task("sweep", total=None)
         res = run(config, param, values, directions=directions,
                   transient_periods=transient, recorded_periods=recorded, lanes=lanes, lyapunov=lyapunov, spectra=True,
@@ -799,7 +772,7 @@ def response(
     _output_dir(output)
     _check_steps(config)
     _announce(size)
-    with _progress_bar("response") as bar:
+    with _progress_bar("response", "periods") as bar:
         task = bar.add_task("response", total=None)
         res = run(config, transient_periods=transient, recorded_periods=recorded, keep_partial=True,
                   progress=lambda done, total: bar.update(task, completed=done, total=total))
@@ -914,10 +887,11 @@ def map_(
 
         size = dataclasses.replace(size, parallel=max(1, min(workers, os.cpu_count() or 1)))
     _announce(size)
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
 
-    with Progress(TextColumn("[bold]map[/]"), BarColumn(), MofNCompleteColumn(), TextColumn("points"),
-                  TextColumn("{task.fields[rate]}"), TimeRemainingColumn(), console=err) as bar:
+    with _progress_bar("map", "points", (TextColumn("[bold]map[/]"), BarColumn(), MofNCompleteColumn(),
+                                         TextColumn("points"), TextColumn("{task.fields[rate]}"),
+                                         TimeRemainingColumn())) as bar:
         task = bar.add_task("map", total=spec.nx * spec.ny, rate="")
         shown = {"dash": False}
 

@@ -25,6 +25,7 @@ CASES = [
     # global
     (["--verbose=yes", "config", "show"], "--verbose"),
     (["--quiet", "config", "show"], "--quiet"),
+    (["--version=yes"], "--version"),
     # config show / check
     (["config", "show", "no_such_builtin"], "no_such_builtin"),
     (["config", "show", "--plain=1"], "--plain"),
@@ -210,7 +211,7 @@ def test_bad_invocation_is_refused_clearly(tmp_path, monkeypatch, args, names):
     existing.write_text("not a folder")
     args = [a.replace("{file}", str(existing)) for a in args]
     if "-o" not in args and "--output" not in args and args[0] not in ("config", "stiffness", "modes", "--verbose=yes",
-                                                                       "--quiet"):
+                                                                       "--quiet", "--version=yes"):
         args = [*args[:2], "-o", str(tmp_path / "out"), *args[2:]]
     r = runner.invoke(app, args)
     text = " ".join(r.output.split())

@@ -25,6 +25,7 @@ from herringbone.results.speed_sweep import speed_sweep
 TORQUE = 500.0  # N m
 B_UM = 1.0  # half backlash [um]
 ORDER = 5  # harmonics of the stiffness wave (the default)
+ORDER_RTOL = 1e-2  # the dynamic residual at omega_e = 0.02, as for the DTE peak-to-peak
 
 
 def _pair_data() -> dict:
@@ -85,6 +86,14 @@ def test_at_very_low_speed_kv_is_one_and_the_dte_is_the_quasi_static_load_over_t
     np.testing.assert_allclose(ds.dte_mean_helix.values, B_UM + x.mean(), rtol=1e-3)
     np.testing.assert_allclose(ds.dte_pp_helix.values, x.max() - x.min(), rtol=1e-2)
     np.testing.assert_allclose(ds.dte_rms_helix.values, x.std(), rtol=1e-2)
+    # order map: the amplitude of the k-th mesh harmonic of the quasi-static DTE F/k(phi), by FFT of the
+    # hand series above (the constant b does not enter)
+    hand = 2.0 * np.abs(np.fft.rfft(x)[1:4]) / x.size
+    amp = res.dataset.dte_order_amplitude.sel(direction="up", mesh="main").values  # (rpm, order)
+    assert list(res.dataset.order.values) == [1, 2, 3]
+    # within 1 % of each harmonic (the inertia residual grows as (k omega_e)^2: 0.4 % at k = 3) or 1e-3 of
+    # the largest (the small 2nd harmonic, 2 % of the 1st, takes the same absolute residual)
+    np.testing.assert_allclose(amp, np.broadcast_to(hand, amp.shape), rtol=ORDER_RTOL, atol=1e-3 * hand.max())
     exact_pp = F * (1.0 / w.k_single - 1.0 / w.k_double) * 1e6
     assert np.all(ds.dte_pp_helix.values > exact_pp)
     # mean load over mean stiffness, the first-order estimate (Jensen: the mean of 1/k is larger)
@@ -119,8 +128,75 @@ def test_a_herringbone_pair_shares_its_load_equally():
     """Source: symmetry. The paper's pair has two identical helices of opposite hand on the same shafts
     and no stagger, so each carries half of the mesh force at every speed."""
     res = speed_sweep("paper", (4000.0, 6000.0), 2, directions=("up",), transient_periods=20, recorded_periods=5)
-    np.testing.assert_allclose(res.dataset.load_share.values, 0.5, atol=1e-6)
-    assert list(res.dataset.mesh.values) == ["main"] and res.dataset.sizes["bearing"] == 4
+    ds = res.dataset
+    np.testing.assert_allclose(ds.load_share.values, 0.5, atol=1e-6)
+    assert list(ds.mesh.values) == ["main"] and ds.sizes["bearing"] == 4
+    # Source (by hand): the helices have opposite hands, so their axial components on a shaft are
+    # -s F_1 and +s F_2 with F_1 = F_2 at every instant (symmetry): the net axial mesh force on each
+    # shaft is zero to round-off (relative 1e-10 of the mesh force) at every speed, and no shaft moves axially.
+    assert list(ds.shaft.values) == ["pinion", "wheel"]
+    scale = float(ds.force_max_mesh.max())
+    assert float(ds.axial_force_peak.max()) <= 1e-10 * scale
+    assert float(abs(ds.axial_force_mean).max()) <= 1e-10 * scale
+    assert float(ds.axial_motion_pp.max()) <= 1e-9  # um
+    for fig in (res.plot_order_map(), res.plot_axial()):
+        assert len(fig.axes) >= 2
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+
+
+def _low_speed_sweep(run, **kw):
+    n0 = _rpm_at(run, 0.05)
+    return speed_sweep(run, (n0, 1.01 * n0), 2, directions=("up",), transient_periods=20, recorded_periods=5,
+                       steps_per_period=512, **kw).dataset
+
+
+def test_a_floating_pinion_absorbs_a_helix_error_by_an_axial_shift_and_carries_no_net_axial_force():
+    """Source (by hand, as tests/train/test_floating_pinion.py): the pinion has no axial support, so its
+    only axial forces are the mesh forces -s F_1 + s F_2, whose time mean vanishes in a steady state
+    (m <z''> = 0). An error e0 = 3 um on helix 2 is absorbed by a constant axial shift of the pinion,
+    dz_p = -e0/(2 s) (from d delta_1 = s dz_p + A = 0, d delta_2 = -s dz_p + A - e0 = 0); the two helices'
+    stiffness waves are identical and in phase, so the motion about the shifted position is the
+    symmetric one: the net axial force is zero at every instant (round-off, relative 1e-10), the pinion
+    does not shuttle (axial motion p-p below 1e-6 of the shift) and each helix carries half the load."""
+    from herringbone.config.run import load_run
+
+    e0 = 3.0
+    run = load_run("floating-pinion", {"meshes.main.static_error_um": [0.0, e0]})
+    s = run.spec().info["meshes"]["main"].geometry.s
+    ds = _low_speed_sweep(run).sel(direction="up")
+    pinion = ds.sel(shaft="pinion")
+    f = float(ds.force_mean_helix.max())
+    assert abs(pinion.axial_force_mean.values).max() <= 1e-10 * s * f
+    assert pinion.axial_force_peak.values.max() <= 1e-10 * s * f
+    np.testing.assert_allclose(pinion.axial_position_mean.values, -e0 / (2 * s), rtol=1e-6)
+    assert pinion.axial_motion_pp.values.max() <= 1e-6 * e0 / (2 * s)
+    np.testing.assert_allclose(ds.load_share.values, 0.5, atol=1e-9)
+
+
+def test_half_of_the_balls_of_a_bearing_under_a_radial_load_with_no_clearance_are_loaded():
+    """Source (by hand): with zero clearance, ball k is loaded when x cos(theta_k) + y sin(theta_k) > 0,
+    i.e. on the open half circle facing the load; of Z equally spaced balls that half holds Z/2 (Z even;
+    one fewer if two balls sit exactly on its boundary) or (Z +- 1)/2 (Z odd), so the loaded fraction is
+    1/2 within 1/(2 Z) at every instant, hence in its time mean. The single-helical preset (Z = 16) at
+    omega_e = 0.05, steady torque. Also, its one helix pushes the two shafts axially with +-s F
+    (equal and opposite, Newton's third law; s the axial component of the unit normal, docs/model.md §4)."""
+    from herringbone.config.run import load_run
+
+    names = ("A1", "A2", "B1", "B2")
+    run = load_run("single-helical", {**{f"ball_bearings.{b}.clearance_um": 0.0 for b in names},
+                                      "load.fluctuation_ratio": 0.0, "meshes.main.te_amplitude_um": 0.0})
+    spec = run.spec()
+    z = spec.families["ball_bearing"].shared["n_balls"]
+    assert list(z) == [16] * 4
+    ds = _low_speed_sweep(run)
+    frac = ds.bearing_loaded_fraction.values  # (direction, rpm, bearing)
+    assert np.all(np.abs(frac - 0.5) <= 1.0 / (2 * z) + 1e-12)
+    axial = ds.axial_force_mean.sel(shaft=["pinion", "wheel"]).values
+    s = spec.info["meshes"]["main"].geometry.s
+    np.testing.assert_allclose(np.abs(axial), np.broadcast_to(s * ds.force_mean_helix.values, axial.shape), rtol=1e-9)
+    np.testing.assert_allclose(axial.sum(axis=-1), 0.0, atol=1e-9 * np.abs(axial).max())
 
 
 @pytest.mark.parametrize("kwargs, names", [
@@ -206,3 +282,25 @@ def test_ctrl_c_in_the_down_sweep_writes_the_up_sweep_and_exits_130(tmp_path, mo
     with xr.open_dataset(out / "speed_sweep.nc") as ds:
         assert list(ds.direction.values) == ["up"] and ds.attrs["partial"] == 1 and ds.attrs["interrupted"] == 1
         assert ds.computed.values.all()
+
+
+def test_the_loaded_element_count_follows_the_rolling_law_with_a_turning_cage():
+    """Second method: the count of elements with x cos(theta_k) + y sin(theta_k) > c_r, theta_k from
+    :func:`rolling.element_angles_over` (the angles the force law uses), at random displacements of
+    the order of the clearance, against the rotated-projection form of the speed sweep."""
+    from herringbone.config.run import load_run
+    from herringbone.model.elements import rolling
+    from herringbone.results.speed_sweep import _loaded_elements
+
+    spec = load_run("single-helical").spec()
+    block = spec.families["ball_bearing"]
+    rng = np.random.default_rng(1)
+    psi = rng.uniform(0.0, 400.0, 500)
+    q = rng.normal(0.0, 2.0 * float(block.per_point["clear"].max()), (spec.n_dof, psi.size))
+    for e in range(len(block)):
+        assert block.shared["cage_ratio"][e] != 0.0
+        th = rolling.element_angles_over(block, e, psi)
+        ix, iy = block.dof[e]
+        direct = (q[ix][:, None] * np.cos(th) + q[iy][:, None] * np.sin(th) > block.per_point["clear"][e]).mean(1)
+        assert 0.05 < direct.mean() < 0.45  # the draw exercises partial loading
+        np.testing.assert_array_equal(_loaded_elements(block, e, psi, q), direct)

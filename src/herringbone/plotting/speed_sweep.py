@@ -9,7 +9,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-__all__ = ["plot_dynamic_factor", "plot_transmission_error", "plot_contact", "plot_bearing_forces"]
+__all__ = ["plot_dynamic_factor", "plot_transmission_error", "plot_contact", "plot_bearing_forces", "plot_order_map",
+           "plot_axial"]
 
 _DIRECTION_STYLE = {"up": "-", "down": "--"}
 _RANGE_COLOR = {"subcritical": "0.95", "main_resonance": "#fde0dd", "intermediate": "#fff5e6",
@@ -104,3 +105,49 @@ def plot_bearing_forces(ds: xr.Dataset, *, direction: str = "up", ax=None):
     ax.set_xlabel("input shaft speed [rpm]")
     ax.set_ylabel("bearing reaction [N]")
     return ax.figure
+
+
+def plot_order_map(ds: xr.Dataset, *, mesh=None, direction: str = "up", ax=None):
+    """Order map of ``mesh`` (default the first): the amplitude of the dynamic TE [um] at each mesh order
+    (``dte_order_amplitude``) against input speed [rpm], as an image (top) and as one line per order (bottom)."""
+    if ax is None:
+        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    m = mesh if mesh is not None else ds.mesh.values[0]
+    amp = ds.dte_order_amplitude.sel(direction=direction, mesh=m)  # (rpm, order)
+    rpm, orders = ds.rpm.values, ds.order.values
+    im = ax[0].pcolormesh(rpm, orders, amp.values.T, shading="nearest", cmap="viridis")
+    ax[0].figure.colorbar(im, ax=ax[0], label="DTE amplitude [um]")
+    ax[0].set_yticks(orders)
+    ax[0].set_ylabel("mesh order [-]")
+    ax[0].set_title(f"{ds.attrs.get('train', '')}: order map of the dynamic TE, mesh {m} ({direction})")
+    for k in orders:
+        ax[1].plot(rpm, amp.sel(order=k).values, "-", lw=1.2, label=f"{k}x mesh")
+    ax[1].set_xlabel("input shaft speed [rpm]")
+    ax[1].set_ylabel("DTE amplitude [um]")
+    ax[1].legend(fontsize=7)
+    return ax[0].figure
+
+
+def plot_axial(ds: xr.Dataset, *, direction: str = "up", ax=None):
+    """Per shaft: peak and mean net axial mesh force [N] and axial motion peak to peak [um]; per rolling
+    bearing: the fraction of its rolling elements loaded, each against input speed [rpm]."""
+    if ax is None:
+        fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
+    sel, rpm = ds.sel(direction=direction), ds.rpm.values
+    if "axial_force_peak" in ds:
+        for s in ds.shaft.values:
+            line, = ax[0].plot(rpm, sel.axial_force_peak.sel(shaft=s).values, "-", label=f"{s} peak |F_z|")
+            ax[0].plot(rpm, sel.axial_force_mean.sel(shaft=s).values, "--", color=line.get_color(),
+                       label=f"{s} mean F_z")
+            ax[1].plot(rpm, sel.axial_motion_pp.sel(shaft=s).values, "-", label=str(s))
+        ax[0].legend(fontsize=7)
+        ax[1].legend(fontsize=7)
+    if "bearing_loaded_fraction" in ds:
+        for b in ds.bearing.values:
+            ax[2].plot(rpm, sel.bearing_loaded_fraction.sel(bearing=b).values, "-", label=str(b))
+        ax[2].legend(fontsize=7, ncol=2)
+    ax[0].set_ylabel("net axial mesh force [N]")
+    ax[1].set_ylabel("axial motion p-p [um]")
+    ax[2].set_ylabel("loaded rolling elements [-]")
+    ax[2].set_xlabel("input shaft speed [rpm]")
+    return ax[0].figure

@@ -20,13 +20,23 @@ sum of its two helices' forces, the mean of their transmission errors):
 * ``load_share`` (helix): the helix's mean force over its mesh's mean force;
 
 per bearing (direction, rpm, bearing): ``bearing_force_max``, ``bearing_force_rms`` (root mean
-square, not about the mean) and ``bearing_force_mean`` of the radial reaction magnitude [N];
+square, not about the mean) and ``bearing_force_mean`` of the radial reaction magnitude [N], and
+``bearing_loaded_fraction``, the time mean of the number of rolling elements in contact over Z
+(NaN for a bearing without rolling elements);
+
+per shaft with an axial DOF (direction, rpm, shaft): ``axial_force_peak`` and ``axial_force_mean``
+[N], the net axial force of the mesh forces on the shaft (sum over its helices, +z; a symmetric
+herringbone pair cancels it), and ``axial_motion_pp`` [um], the peak-to-peak of the mean axial
+displacement of the shaft's stations (the axial shuttling of a floating pinion), and
+``axial_position_mean`` [um], its time mean;
 
 on the same speed axis (rpm, mesh), ISO 6336-1:2019 method B
 (:func:`herringbone.model.dynamic_factor.iso_dynamic_factor_sweep`) for the same pair and load:
 ``iso_kv``, ``iso_resonance_ratio`` N and ``iso_range``, and per mesh ``iso_n_E1`` (input shaft
-rpm) and ``iso_N_S``; plus the motion ``regime``, ``contact`` regime, ``period``, ``diverged``,
-``computed`` and the stroboscopic samples of the bifurcation result (:func:`sweep_dataset`).
+rpm) and ``iso_N_S``; the order map ``dte_order_amplitude`` (direction, rpm, mesh, order) [um], the
+amplitude of the mesh's dynamic TE at mesh orders k = 1, 2, 3 (a Fourier coefficient at each speed
+over the recorded periods, :meth:`SpeedSweepResult.plot_order_map`); plus the motion ``regime``,
+``contact`` regime, ``period``, ``diverged``, ``computed`` and the stroboscopic samples of the bifurcation result (:func:`sweep_dataset`).
 """
 
 from __future__ import annotations
@@ -43,14 +53,20 @@ from ..config.run import as_run_config
 from ..errors import ConfigError, SimulationDiverged
 from ..integrate.fixed_step import ProgressCallback
 from ..model.dynamic_factor import GearAccuracy, iso_dynamic_factor_sweep
-from ..model.elements import helical_mesh
+from ..model.elements import ball_bearing, helical_mesh, roller_bearing, rolling
 from ..systems.train_statics import static_equilibrium
 from .base import DatasetResult
 from .bifurcation import sweep_dataset
 from .parameters import StudyParameter, static_initial, train_builder
 from .simulation import mesh_helices, steps_needed, suggested_steps_advice
 
-__all__ = ["SpeedSweepResult", "speed_sweep", "speed_observables", "SPEED"]
+__all__ = ["SpeedSweepResult", "speed_sweep", "speed_observables", "SPEED", "ORDERS"]
+
+#: Element families that follow the radial rolling-element law (:mod:`herringbone.model.elements.rolling`).
+_ROLLING = (ball_bearing.FAMILY, roller_bearing.FAMILY)
+
+#: Mesh orders of the order map (``dte_order_amplitude``).
+ORDERS = (1, 2, 3)
 
 #: The swept parameter: the input shaft speed (both configuration formats).
 SPEED = StudyParameter("speed", ("excitation.input_speed_rpm",), "input shaft speed", "rpm")
@@ -67,14 +83,53 @@ def _bearings(spec) -> list[tuple[str, int, str]]:
     return out
 
 
+def _shaft_axial(spec) -> dict[str, tuple[np.ndarray, list[int]]]:
+    """Per shaft with an axial DOF: ``(a, z)`` with ``a`` (n_helix,) the axial force on the shaft per unit
+    mesh force of each helix (the force on the gear bodies is -G^T F, its z entries -g_z F; summed over
+    the shaft's gears) and ``z`` the indices of its stations' z DOFs (translations: q = L q_bar)."""
+    block = spec.families[helical_mesh.FAMILY]
+    names = spec.topology.dof_names
+    out = {}
+    for shaft in spec.topology.shafts:
+        z = spec.topology.shaft_dofs(shaft, "z")
+        if not z:
+            continue
+        a = np.zeros(len(block))
+        for e in range(len(block)):
+            for k in (2, 6):  # z of driver, z of driven (:meth:`Helix.projection`)
+                if block.dof[e, k] in z and names[block.dof[e, k]].endswith(".z"):
+                    a[e] -= block.per_point["g"][e, k]
+        out[shaft] = (a, z)
+    return out
+
+
+def _loaded_elements(block, e: int, psi: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Fraction of the Z rolling elements of bearing ``e`` of a rolling family ``block`` in contact,
+    delta_k = x cos(theta_k) + y sin(theta_k) - c_r > 0 (the law of :mod:`herringbone.model.elements.rolling`),
+    at each sample, (N,). ``q`` (n_dof, N) dimensionless. theta_k = a_k + rho psi with a_k the angles at
+    psi = 0 (:func:`~herringbone.model.elements.rolling.element_angles`), so the projection is
+    cos(a_k) (x cos + y sin)(rho psi) + sin(a_k) (y cos - x sin)(rho psi): no (N, Z) trigonometry."""
+    a = rolling.element_angles(block, e)  # (Z,)
+    r = block.shared["cage_ratio"][e] * np.asarray(psi, dtype=float)
+    cr, sr = np.cos(r), np.sin(r)
+    x, y = q[block.dof[e, 0]], q[block.dof[e, 1]]
+    delta = np.outer(x * cr + y * sr, np.cos(a)) + np.outer(y * cr - x * sr, np.sin(a))
+    return (delta > block.per_point["clear"][e]).mean(axis=1)
+
+
 def speed_observables(system, psi: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
     """The observation of a speed sweep: every name (N, P), dimensionless (lengths per L, forces per k_ref L).
 
     ``delta.<h>`` and ``ddelta.<h>`` (:func:`~herringbone.analysis.pipeline.mesh_observables`);
     ``force.<h>`` the dynamic mesh force, ``te.<h>`` the dynamic TE G q, ``sep.<h>`` 1 while the
     teeth are apart, ``back.<h>`` 1 in back-side contact, of every helix h; ``mforce.<m>`` (sum of the
-    helices) and ``mte.<m>`` (their mean) of every mesh m; ``bforce.<b>`` the magnitude of the radial
-    reaction of every bearing b. ``Y`` (N, n_state, P) records at reference-mesh phases ``psi`` (N,).
+    helices) and ``mte.<m>`` (their mean) of every mesh m, and ``mte_c<k>.<m>``, ``mte_s<k>.<m>``: the
+    mean TE times cos and sin of k times the mesh phase (k in :data:`ORDERS`; their time means are half
+    the Fourier coefficients of the TE at mesh order k); ``bforce.<b>`` the magnitude of the radial
+    reaction of every bearing b; ``axial.<s>`` the net axial force of the meshes on shaft s (+z) and
+    ``zmean.<s>`` the mean axial displacement of its stations, of every shaft with an axial DOF;
+    ``loaded.<b>`` the fraction of the rolling elements of bearing b in contact (NaN for a bearing
+    without rolling elements). ``Y`` (N, n_state, P) records at reference-mesh phases ``psi`` (N,).
     """
     out = mesh_observables(system, psi, Y)
     spec0 = system.specs[0]
@@ -82,7 +137,10 @@ def speed_observables(system, psi: np.ndarray, Y: np.ndarray) -> dict[str, np.nd
     groups = mesh_helices(spec0)
     bearings = _bearings(spec0)
     extra = ([f"{k}.{h}" for k in ("force", "te", "sep", "back") for h in names]
-             + [f"{k}.{m}" for k in ("mforce", "mte") for m in groups] + [f"bforce.{b}" for _, _, b in bearings])
+             + [f"{k}.{m}" for k in ("mforce", "mte") for m in groups]
+             + [f"mte_{c}{k}.{m}" for k in ORDERS for c in "cs" for m in groups]
+             + [f"{k}.{b}" for k in ("bforce", "loaded") for _, _, b in bearings]
+             + [f"{k}.{s}" for k in ("axial", "zmean") for s in _shaft_axial(spec0)])
     out.update({k: np.empty((len(psi), system.size)) for k in extra})
     n = spec0.n_dof
     for p, spec in enumerate(system.specs):
@@ -100,8 +158,17 @@ def speed_observables(system, psi: np.ndarray, Y: np.ndarray) -> dict[str, np.nd
         for m, idx in groups.items():
             out[f"mforce.{m}"][:, p] = mesh["mesh_force"][idx].sum(axis=0)
             out[f"mte.{m}"][:, p] = mesh["dynamic_te"][idx].mean(axis=0)
+            phase = spec.families[helical_mesh.FAMILY].shared["freq_ratio"][idx[0]] * np.asarray(psi, dtype=float)
+            for k in ORDERS:
+                out[f"mte_c{k}.{m}"][:, p] = out[f"mte.{m}"][:, p] * np.cos(k * phase)
+                out[f"mte_s{k}.{m}"][:, p] = out[f"mte.{m}"][:, p] * np.sin(k * phase)
         for fam, k, name in bearings:
             out[f"bforce.{name}"][:, p] = np.hypot(*obs[fam]["bearing_force"][k])
+            out[f"loaded.{name}"][:, p] = (_loaded_elements(spec.families[fam], k, psi, q) if fam in _ROLLING
+                                           else np.nan)
+        for shaft, (a, z) in _shaft_axial(spec).items():
+            out[f"axial.{shaft}"][:, p] = a @ mesh["mesh_force"]
+            out[f"zmean.{shaft}"][:, p] = q[z].mean(axis=0)
     return out
 
 
@@ -140,6 +207,18 @@ class SpeedSweepResult(DatasetResult):
         from ..plotting.speed_sweep import plot_contact
 
         return plot_contact(self.dataset, **kwargs)
+
+    def plot_order_map(self, **kwargs):
+        """Order map: amplitude of the dynamic TE [um] at mesh orders 1 to 3 against speed."""
+        from ..plotting.speed_sweep import plot_order_map
+
+        return plot_order_map(self.dataset, **kwargs)
+
+    def plot_axial(self, **kwargs):
+        """Net axial mesh force and axial motion of every shaft, loaded fraction of every bearing."""
+        from ..plotting.speed_sweep import plot_axial
+
+        return plot_axial(self.dataset, **kwargs)
 
     def plot_bearing_forces(self, **kwargs):
         """Peak and rms reaction of every bearing [N] against speed."""
@@ -201,7 +280,7 @@ def _iso(run, spec, meshes: list[str], rpm: np.ndarray, accuracy: GearAccuracy |
     }
 
 
-def _variables(runs, spec, eq, helices, groups, bearings) -> dict:
+def _variables(runs, spec, eq, helices, groups, bearings, shafts) -> dict:
     """The engineering variables of the sweeps ``runs`` (one per direction) in SI; ``eq`` the static
     equilibrium of ``spec`` (the model has no speed-dependent terms: one for every speed)."""
     sc = spec.scales
@@ -251,7 +330,37 @@ def _variables(runs, spec, eq, helices, groups, bearings) -> dict:
         data["bearing_force_rms"] = (bd, np.sqrt(mean**2 + std**2),
                                      {"long_name": "root mean square of the radial bearing reaction |F|", "units": "N"})
         data["bearing_force_mean"] = (bd, mean, {"long_name": "mean radial bearing reaction |F|", "units": "N"})
+        data["bearing_loaded_fraction"] = (bd, stack([f"loaded.{b}" for _, _, b in bearings], "mean"),
+                                           {"long_name": "time mean of the loaded rolling elements over Z "
+                                                         "(NaN without rolling elements)", "units": "1"})
+    data["dte_order_amplitude"] = (("direction", "rpm", "mesh", "order"), _order_amplitudes(stack, groups) * um,
+                                   {"long_name": "amplitude of the dynamic transmission error at mesh order k",
+                                    "units": "um"})
+    if shafts:
+        sd = ("direction", "rpm", "shaft")
+        akeys, zkeys = [f"axial.{x}" for x in shafts], [f"zmean.{x}" for x in shafts]
+        fmax, fmin = stack(akeys, "max", sc.force), stack(akeys, "min", sc.force)
+        data["axial_force_peak"] = (sd, np.maximum(np.abs(fmax), np.abs(fmin)),
+                                    {"long_name": "peak |net axial force of the meshes on the shaft|", "units": "N"})
+        data["axial_force_mean"] = (sd, stack(akeys, "mean", sc.force),
+                                    {"long_name": "mean net axial force of the meshes on the shaft (+z)",
+                                     "units": "N"})
+        data["axial_motion_pp"] = (sd, (stack(zkeys, "max") - stack(zkeys, "min")) * um,
+                                   {"long_name": "axial motion: peak to peak of the mean z of the shaft's stations",
+                                    "units": "um"})
+        data["axial_position_mean"] = (sd, stack(zkeys, "mean", um),
+                                       {"long_name": "mean of the mean z of the shaft's stations", "units": "um"})
     return data
+
+
+def _order_amplitudes(stack, groups) -> np.ndarray:
+    """2 |<te e^{i k phi}>| of every mesh at every order of :data:`ORDERS`, (direction, rpm, mesh, order)
+    dimensionless: the one-sided amplitude of the mesh-order-k harmonic of the mesh's TE (a discrete
+    Fourier coefficient over the recorded samples, uniform in phase over an integer number of reference
+    mesh periods: exact for a mesh at the reference frequency, leakage of order 1/recorded periods for a
+    mesh at another frequency ratio)."""
+    return np.stack([2.0 * np.hypot(stack([f"mte_c{k}.{m}" for m in groups], "mean"),
+                                     stack([f"mte_s{k}.{m}" for m in groups], "mean")) for k in ORDERS], axis=-1)
 
 
 def _reclassify(result, settings: PipelineSettings, keys: list[str]):
@@ -349,6 +458,7 @@ def speed_sweep(
         raise ConfigError(["config: the train has no mesh; a speed sweep reports mesh forces"], "speed sweep")
     groups = mesh_helices(first)
     bearings = _bearings(first)
+    shafts = list(_shaft_axial(first))
     observables = list(speed_observables(build(values[:1]), np.zeros(1),
                                          np.zeros((1, 2 * first.n_dof, 1))))
     runs, interrupted = [], False
@@ -381,9 +491,11 @@ def speed_sweep(
     ds = ds.assign_coords(rpm=("rpm", values, {"long_name": "input shaft speed", "units": "rpm"}),
                           mesh=("mesh", list(groups), {"long_name": "mesh (a herringbone mesh: both helices)"}),
                           bearing=("bearing", [n for _, _, n in bearings]),
-                          bearing_family=("bearing", [f for f, _, _ in bearings]))
+                          bearing_family=("bearing", [f for f, _, _ in bearings]),
+                          shaft=("shaft", shafts, {"long_name": "shaft with an axial degree of freedom"}),
+                          order=("order", list(ORDERS), {"long_name": "mesh order", "units": "1"}))
     eq = static_equilibrium(first)
-    ds = ds.assign(_variables(runs, first, eq, helices, groups, bearings))
+    ds = ds.assign(_variables(runs, first, eq, helices, groups, bearings, shafts))
     ds = ds.assign(_iso(run, first, list(groups), values, accuracy))
     sc = first.scales
     ds.attrs.update({
