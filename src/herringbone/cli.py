@@ -366,7 +366,12 @@ def stiffness(
     """Gear geometry, ISO 6336-1 method B stiffness, the rectangular mesh wave and its Fourier series."""
     from .model.stiffness_report import stiffness_report
 
-    report = stiffness_report(_load(config_path, overrides).spec())
+    config = _load(config_path, overrides)
+    report = stiffness_report(config.spec())
+    if config.flat is not None:  # settings named as the flat file names them
+        from .config.flat import flat_message
+
+        report = {sec: [(k, v, u, flat_message(d)) for k, v, u, d in rows] for sec, rows in report.items()}
     if as_json:
         data = {sec: {k: {"value": v, "unit": u, "description": d} for k, v, u, d in rows} for sec, rows in report.items()}
         _write_stdout(json.dumps(data, indent=2) + "\n")

@@ -21,7 +21,7 @@ from ..errors import ConfigError
 from .schema import BearingConfig, HerringboneConfig
 from .train import TrainConfig
 
-__all__ = ["flat_to_train", "flat_error", "FLAT_STATIONS"]
+__all__ = ["flat_to_train", "flat_error", "flat_message", "FLAT_STATIONS"]
 
 #: Station of the old 24-DOF node numbering: gears 1-4 and the bearing nodes.
 FLAT_STATIONS = {"gear1": "g1", "gear2": "g2", "gear3": "g3", "gear4": "g4",
@@ -170,13 +170,14 @@ def _flat_path(path: str) -> str:
     return path
 
 
+def flat_message(text: str) -> str:
+    """A message about the converted train with its element paths and owners named as the flat format names them."""
+    text = re.sub(r"\b(?:gears|meshes|ball_bearings|roller_bearings)\.[\w-]+\.\w+",
+                  lambda m: _flat_path(m.group(0)), text)
+    text = re.sub(r"^mesh 'main'", "gears", text)
+    return re.sub(r"^(?:ball|roller) bearing '([AB])\d'", r"bearings.\1", text)
+
+
 def flat_error(err: ConfigError) -> ConfigError:
     """``err`` of the converted train, its element paths and owners named as the flat format names them."""
-    def fix(text: str) -> str:
-        text = re.sub(r"\b(?:gears|meshes|ball_bearings|roller_bearings)\.[\w-]+\.\w+",
-                      lambda m: _flat_path(m.group(0)), text)
-        text = re.sub(r"^mesh 'main'", "gears", text)
-        text = re.sub(r"^(?:ball|roller) bearing '([AB])\d'", r"bearings.\1", text)
-        return text
-
-    return ConfigError([fix(p) for p in err.problems], err.source)
+    return ConfigError([flat_message(p) for p in err.problems], err.source)

@@ -80,7 +80,7 @@ class RunConfig:
                 from .flat import flat_error
 
                 raise flat_error(err) from None
-            _warn_specific_load(self._spec[0])
+            _warn_specific_load(self._spec[0], self.flat is not None)
         return self._spec[0]
 
     def with_values(self, values: dict[str, Any]) -> "RunConfig":
@@ -115,15 +115,17 @@ class RunConfig:
 _WARNED: set[str] = set()
 
 
-def _warn_specific_load(spec) -> None:
+def _warn_specific_load(spec, flat: bool) -> None:
     """Log, once per message and process, where a mesh's specific load lies outside ISO 6336-1 method B's range
     (every command that builds the train shows it; geometry warnings are logged where they arise)."""
     import logging
 
     from ..model.stiffness_report import model_warnings
 
+    from .flat import flat_message
+
     for w in model_warnings(spec):
-        text = str(w)
+        text = flat_message(str(w)) if flat else str(w)
         if w.quantity == "specific_load" and text not in _WARNED:
             _WARNED.add(text)
             logging.getLogger("herringbone.model.iso6336").warning("train '%s': %s", spec.name, text)

@@ -404,7 +404,8 @@ def gear_blank_factor(
 
 
 def specific_load_warnings(
-    tangential_load_per_width: float, low_load_correction: bool, working_pressure_angle: float
+    tangential_load_per_width: float, low_load_correction: bool, working_pressure_angle: float,
+    setting: str = "stiffness.low_load_correction",
 ) -> list[ValidityWarning]:
     """Warnings for a specific load outside the range of ISO 6336-1 method B.
 
@@ -416,6 +417,8 @@ def specific_load_warnings(
         Whether Formula (92)'s low-load factor is applied.
     working_pressure_angle : float
         alpha_wt (rad), for F_bt = F_t/cos(alpha_wt) on the line of action.
+    setting : str
+        The configuration setting that switches the low-load factor on, named in the message.
 
     Returns
     -------
@@ -428,7 +431,7 @@ def specific_load_warnings(
     out = []
     if load < _REFERENCE_LOAD_PER_WIDTH:
         what = ("the low-load factor of Formula (92) is applied" if low_load_correction else
-                "c' is not reduced (set stiffness.low_load_correction = true for Formula (92))")
+                f"c' is not reduced (set {setting} = true for Formula (92))")
         out.append(ValidityWarning(
             "specific_load", load * 1e-3, "N/mm", "ISO 6336-1:2019 9.3.1 g), 9.3.2.6 e)",
             f"specific load (F_t K_A)/b = {load * 1e-3:.4g} N/mm is below 100 N/mm, where method B "

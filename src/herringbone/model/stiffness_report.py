@@ -46,7 +46,8 @@ def model_warnings(spec: DynamicsSpec) -> list[ValidityWarning]:
         torque = _driver_torque(spec, rec)
         if torque > 0.0:
             load = torque / rec.spec.n_helices / g.r1 / g.face_width
-            out += specific_load_warnings(load, rec.spec.low_load_correction, g.alpha_wt)
+            out += specific_load_warnings(load, rec.spec.low_load_correction, g.alpha_wt,
+                                          setting=f"meshes.{rec.spec.name}.low_load_correction")
     return out
 
 
