@@ -108,6 +108,11 @@ def _duration(seconds: float) -> str:
     return f"{s // 3600} h {s % 3600 // 60:02d} min"
 
 
+def _count(x: float) -> str:
+    """A count as an integer ("1475200"), or with 4 significant digits if it is not one."""
+    return f"{int(x)}" if float(x).is_integer() else f"{x:.4g}"
+
+
 class PlainProgress:
     """Progress as plain lines on stderr, for a log file or a pipe, where a rich bar shows nothing useful.
 
@@ -156,8 +161,8 @@ class PlainProgress:
     def _counts(self) -> str:
         unit = f" {self.unit}" if self.unit else ""
         if not self.total:
-            return f"{self.done:g}{unit}"
-        return f"{100 * self.done / self.total:.0f} % ({self.done:g} of {self.total:g}{unit})"
+            return f"{_count(self.done)}{unit}"
+        return f"{100 * self.done / self.total:.0f} % ({_count(self.done)} of {_count(self.total)}{unit})"
 
     def _line(self, elapsed: float) -> str:
         parts = [f"{self.label}: {self._counts()}", f"{_duration(elapsed)} elapsed"]
