@@ -245,16 +245,27 @@ class _Engine:
         diverged = np.full(P, -1, dtype=np.int64)
         system.advance(y, period * spp, B * spp, spp, out, 0, every, diverged)
         psi = (period * spp + every * np.arange(1, n_rec + 1)) * (2.0 * np.pi / spp)
-        obs = system.observe(psi, out) if self.observe is None else self.observe(system, psi, out)
+        recording = np.array([self.records_in(j, period + B) for j in jobs])
+        obs = system.observe(psi, out) if self.observe is None else self.observe(system, psi, out, full=recording)
         if self.keys is None:
             self.keys = [self.plan.classify_on] if self.plan.classify_on else list(self.plan.names or obs)
+        names = list(self.plan.names or obs)
+        stacked = np.stack([obs[k] for k in names], axis=1) if recording.any() else None  # (N, K, P)
         going = []
         for p, job in enumerate(jobs):
             job.y = np.ascontiguousarray(y[:, p])
-            going.extend(self.job_block(job, p, period, psi, obs, out, int(diverged[p]), system))
+            going.extend(self.job_block(job, p, period, psi, obs, (names, stacked), out, int(diverged[p]), system))
         return going
 
-    def job_block(self, job: _Job, p: int, period: int, psi, obs, out, diverged_at: int, system) -> list[_Job]:
+    def records_in(self, job: _Job, end: int) -> bool:
+        """Whether ``job`` records in the block ending at global period ``end`` (its observables beyond the
+        settling test's are needed)."""
+        if job.rec_start is not None:
+            return job.rec_start < end
+        return job.start + self.plan.settings.transient_periods < end
+
+    def job_block(self, job: _Job, p: int, period: int, psi, obs, stacked, out, diverged_at: int,
+                  system) -> list[_Job]:
         st, plan = self.plan.settings, self.plan
         B, per, T, R = plan.block, st.samples_per_period, st.transient_periods, st.recorded_periods
         end = period + B
@@ -299,7 +310,9 @@ class _Engine:
         self.done += (end - period) if job.rec_start <= period else (b - period)
         if b > a:
             sl = slice((a - period) * per, (b - period) * per)
-            job.collector(psi[sl], {k: v[sl, p:p + 1] for k, v in obs.items()})
+            names, values = stacked
+            job.collector.feed(psi[sl], names, values[sl, :, p:p + 1],
+                               {k: obs[k][sl, p:p + 1] for k in job.collector.spectrum_of})
         if job.rec_start + R > end:
             return [job, *new]
         self.finish(job, out[(b - period) * per - 1, :, p], system.period[p] if np.ndim(system.period) else
@@ -358,7 +371,7 @@ def sweep_directions(
     spectrum_max_frequency: float | None = None,
     spectrum_bins: int = 512,
     progress: ProgressCallback | None = None,
-    observe: Callable[[System, np.ndarray, np.ndarray], dict] | None = None,
+    observe: Callable[..., dict] | None = None,
 ) -> list[SweepData]:
     """Sweep a parameter up and/or down with continuation; Poincaré points, statistics and motion classes.
 
@@ -407,8 +420,11 @@ def sweep_directions(
     progress : callable, optional
         ``progress(done, total)`` in point-periods (the total counts full transients).
     observe : callable, optional
-        ``observe(system, psi, Y) -> {name: (N, P)}`` instead of ``system.observe`` (for a gear
-        train: :func:`herringbone.analysis.pipeline.mesh_observables`).
+        ``observe(system, psi, Y, full=mask) -> {name: (N, P)}`` instead of ``system.observe`` (for a gear
+        train: :func:`herringbone.analysis.pipeline.mesh_observables`). ``mask`` (P,) bool marks the points
+        that record in the block; the others are in their transient, and of them only the observables of
+        the settling test (``classify_on``, or all of ``observables``) are used, so an observer may leave
+        the rest NaN there (:func:`herringbone.results.speed_sweep.speed_observables` does).
 
     Returns
     -------

@@ -146,12 +146,14 @@ def _split(spec, Y: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T)
 
 
-def mesh_observables(system, psi: np.ndarray, Y: np.ndarray) -> dict[str, np.ndarray]:
+def mesh_observables(system, psi: np.ndarray, Y: np.ndarray, full=None) -> dict[str, np.ndarray]:
     """Dynamic deflection ``delta.<helix>`` and its rate ``ddelta.<helix>`` of every helix, each (N, P).
 
     Dimensionless (per the length scale L, rates per unit tau), from
     :func:`herringbone.model.elements.helical_mesh.dynamic_deflections`, evaluated point by point
     (each point with its own omega_e). ``Y`` (N, n_state, P) records at reference-mesh phases ``psi`` (N,).
+    ``full`` (the recording mask of :func:`~herringbone.analysis.bifurcation.sweep_directions`'s observers)
+    is accepted and ignored: every point gets every observable.
     """
     psi = np.asarray(psi, dtype=float)
     names = helix_names(system.specs[0])
@@ -215,52 +217,80 @@ class Collector:
         self.observe, self.spp, self.names, self.keep, self.extra = observe, samples_per_period, names, keep, extra
         self.window = spectrum_periods * samples_per_period
         self.spectrum_of = tuple(spectrum_of) if spectrum_periods else ()
-        self.strobe: dict[str, list] = {}
-        self.acc: dict[str, dict] = {}
-        self.kept: dict[str, list] = {}
+        self.names_fed: list[str] | None = None
+        self.strobe_k: list[np.ndarray] = []
+        self.kept_k: list[np.ndarray] = []
         self.psi: list = []
         self.tail: dict[str, np.ndarray] = {}
         self.n = 0
 
     def __call__(self, psi, Y):
         obs = self.observe(psi, Y)
-        names = self.names or list(obs)
-        for name in self.spectrum_of:  # keep only the last `window` samples
-            prev = self.tail.get(name)
-            joined = obs[name] if prev is None else np.concatenate([prev, obs[name]], axis=0)
-            self.tail[name] = joined[-self.window:]
-        for name in names:
-            v = obs[name]
-            self.strobe.setdefault(name, []).append(v[self.spp - 1::self.spp])
-            a = self.acc.setdefault(name, {"min": np.full(v.shape[1], np.inf), "max": np.full(v.shape[1], -np.inf),
-                                           "sum": np.zeros(v.shape[1]), "sq": np.zeros(v.shape[1])})
-            a["min"] = np.minimum(a["min"], v.min(axis=0))
-            a["max"] = np.maximum(a["max"], v.max(axis=0))
-            a["sum"] += v.sum(axis=0)
-            a["sq"] += (v * v).sum(axis=0)
-            if self.keep:
-                self.kept.setdefault(name, []).append(v)
-        if self.keep:
-            self.psi.append(np.asarray(psi, dtype=float))
+        names = list(self.names or obs)
+        self.feed(psi, names, np.stack([obs[k] for k in names], axis=1), obs)
         if self.extra is not None:
             self.extra(psi, Y)
+
+    def feed(self, psi, names: Sequence[str], values: np.ndarray, obs: dict | None = None) -> None:
+        """Reduce the records ``values`` (N, K, P) of the observables ``names`` (K) at phases ``psi`` (N,).
+
+        ``obs`` {name: (N, P)} supplies the observables kept for spectra (default: taken from ``values``)."""
+        names = list(names)
+        if self.names_fed is None:
+            self.names_fed = names
+            K, P = values.shape[1], values.shape[2]
+            self.acc_k = {"min": np.full((K, P), np.inf), "max": np.full((K, P), -np.inf),
+                          "sum": np.zeros((K, P)), "sq": np.zeros((K, P))}
+        elif names != self.names_fed:
+            raise ValueError(f"observables {names} differ from the first chunk's {self.names_fed}")
+        for name in self.spectrum_of:  # keep only the last `window` samples
+            v = obs[name] if obs is not None else values[:, names.index(name)]
+            prev = self.tail.get(name)
+            joined = v if prev is None else np.concatenate([prev, v], axis=0)
+            self.tail[name] = joined[-self.window:]
+        a = self.acc_k
+        self.strobe_k.append(values[self.spp - 1::self.spp])
+        a["min"] = np.minimum(a["min"], values.min(axis=0))
+        a["max"] = np.maximum(a["max"], values.max(axis=0))
+        a["sum"] += values.sum(axis=0)
+        a["sq"] += (values * values).sum(axis=0)
+        if self.keep:
+            self.kept_k.append(values)
+            self.psi.append(np.asarray(psi, dtype=float))
         self.n += len(psi)
+
+    @property
+    def strobe(self) -> dict[str, list]:
+        """Name -> list of the stroboscopic samples of each chunk (n, P); empty before the first chunk."""
+        if self.names_fed is None:
+            return {}
+        return {k: [c[:, j] for c in self.strobe_k] for j, k in enumerate(self.names_fed)}
 
     def poincare(self) -> dict[str, np.ndarray]:
         """Name -> stroboscopic samples (P, n_strobe)."""
-        return {k: np.concatenate(v, axis=0).T for k, v in self.strobe.items()}
+        if self.names_fed is None:
+            return {}
+        s = np.concatenate(self.strobe_k, axis=0)
+        return {k: s[:, j].T for j, k in enumerate(self.names_fed)}
 
     def stats(self) -> dict[str, dict]:
         """Name -> {"min", "max", "mean", "rms"} (P,) over every record (rms about the mean)."""
+        if self.names_fed is None:
+            return {}
         n = max(self.n, 1)
-        return {k: {"min": a["min"], "max": a["max"], "mean": a["sum"] / n,
-                    "rms": np.sqrt(np.maximum(a["sq"] / n - (a["sum"] / n) ** 2, 0.0))}
-                for k, a in self.acc.items()}
+        a = self.acc_k
+        mean = a["sum"] / n
+        rms = np.sqrt(np.maximum(a["sq"] / n - mean ** 2, 0.0))
+        return {k: {"min": a["min"][j], "max": a["max"][j], "mean": mean[j], "rms": rms[j]}
+                for j, k in enumerate(self.names_fed)}
 
     def records(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """The kept records: phases (N,) and name -> (N, P) (with ``keep``)."""
         psi = np.concatenate(self.psi) if self.psi else np.zeros(0)
-        return psi, {k: np.concatenate(v, axis=0) for k, v in self.kept.items()}
+        if not self.kept_k:
+            return psi, {}
+        kept = np.concatenate(self.kept_k, axis=0)
+        return psi, {k: kept[:, j] for j, k in enumerate(self.names_fed)}
 
 
 def integrate_points(system, y: np.ndarray, settings: PipelineSettings, collector: Collector, *,

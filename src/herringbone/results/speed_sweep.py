@@ -82,15 +82,23 @@ ORDERS = (1, 2, 3)
 SPEED = StudyParameter("speed", ("excitation.input_speed_rpm",), "input shaft speed", "rpm")
 
 
+#: ``_bearings`` by the families and element names of a spec (what it depends on), so that the observation of
+#: every block of a sweep does not probe the spec again.
+_BEARINGS: dict[tuple, list[tuple[str, int, str]]] = {}
+
+
 def _bearings(spec) -> list[tuple[str, int, str]]:
     """``(family, position, name)`` of every element reporting a ``bearing_force``, in the order of
     :func:`herringbone.results.simulation.state_dataset`."""
-    out = []
-    probe = spec.observe_dynamic(np.zeros(1), np.zeros((spec.n_dof, 1)), np.zeros((spec.n_dof, 1)))
-    for fam, o in probe.items():
-        if "bearing_force" in o:
-            out += [(fam, k, n) for k, n in enumerate(spec.families[fam].names)]
-    return out
+    key = tuple((fam, tuple(blk.names)) for fam, blk in spec.families.items())
+    if key not in _BEARINGS:
+        out = []
+        probe = spec.observe_dynamic(np.zeros(1), np.zeros((spec.n_dof, 1)), np.zeros((spec.n_dof, 1)))
+        for fam, o in probe.items():
+            if "bearing_force" in o:
+                out += [(fam, k, n) for k, n in enumerate(spec.families[fam].names)]
+        _BEARINGS[key] = out
+    return list(_BEARINGS[key])
 
 
 def _shaft_axial(spec) -> dict[str, tuple[np.ndarray, list[int]]]:
@@ -155,7 +163,7 @@ def _unique_rates(per_psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.array(rates), np.array(index, dtype=int)
 
 
-def speed_observables(system, psi: np.ndarray, Y: np.ndarray, *, order_rates=()) -> dict[str, np.ndarray]:
+def speed_observables(system, psi: np.ndarray, Y: np.ndarray, *, order_rates=(), full=None) -> dict[str, np.ndarray]:
     """The observation of a speed sweep: every name (N, P), dimensionless (lengths per L, forces per k_ref L).
 
     ``delta.<h>`` and ``ddelta.<h>`` (:func:`~herringbone.analysis.pipeline.mesh_observables`);
@@ -171,7 +179,9 @@ def speed_observables(system, psi: np.ndarray, Y: np.ndarray, *, order_rates=())
     radian of psi, :func:`bearing_order_lines`): ``ordc<j>``, ``ords<j>`` = cos, sin(w_j psi) and
     ``bordc<j>.<b>``, ``bords<j>.<b>`` = |F_b| times them (their time means give the Fourier
     coefficient of |F_b| at the line, :func:`_bearing_order_amplitudes`). ``Y`` (N, n_state, P)
-    records at reference-mesh phases ``psi`` (N,).
+    records at reference-mesh phases ``psi`` (N,). ``full`` (P,) bool, optional: the points that get every
+    observable; the others (points in their transient in a sweep) only ``delta`` and ``ddelta``, the rest NaN
+    (and when no point is full, only ``delta`` and ``ddelta`` are returned).
     """
     out = mesh_observables(system, psi, Y)
     spec0 = system.specs[0]
@@ -185,13 +195,19 @@ def speed_observables(system, psi: np.ndarray, Y: np.ndarray, *, order_rates=())
              + [f"{k}.{s}" for k in ("axial", "zmean") for s in _shaft_axial(spec0)]
              + [f"{k}{j}" for j in range(len(order_rates)) for k in ("ordc", "ords")]
              + [f"{k}{j}.{b}" for j in range(len(order_rates)) for k in ("bordc", "bords") for _, _, b in bearings])
-    out.update({k: np.empty((len(psi), system.size)) for k in extra})
+    full = np.ones(system.size, dtype=bool) if full is None else np.asarray(full, dtype=bool)
+    if not full.any():
+        return out  # every point in its transient: the settling test's observables only
+    block = np.full((len(extra), len(psi), system.size), np.nan)
+    out.update(zip(extra, block))
     n = spec0.n_dof
     trig = [(np.cos(w * np.asarray(psi, dtype=float)), np.sin(w * np.asarray(psi, dtype=float))) for w in order_rates]
     for j, (c, s) in enumerate(trig):
         out[f"ordc{j}"][:] = c[:, None]
         out[f"ords{j}"][:] = s[:, None]
     for p, spec in enumerate(system.specs):
+        if not full[p]:
+            continue
         q, v = np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T)
         obs = spec.observe_dynamic(psi, q, v)
         mesh = obs[helical_mesh.FAMILY]
