@@ -35,7 +35,7 @@ def main(argv=None) -> int:
     p.add_argument("--transient", type=int, default=300)
     p.add_argument("--recorded", type=int, default=100)
     p.add_argument("--steps", type=int, default=256)
-    p.add_argument("--lanes", type=int, default=64)
+    p.add_argument("--lanes", type=int, default=1, help="chains per direction (1: the sweeps' default, true continuation)")
     p.add_argument("--json", type=Path, default=None, help="also write the numbers to this file")
     a = p.parse_args(argv)
 

@@ -53,18 +53,23 @@ def settled_period(history: np.ndarray, span: float, *, rtol: float, block: int,
     h = np.asarray(history, dtype=float)
     tol = rtol * float(span) + 1e-12
     k = h.shape[0]
-    for n in range(1, max_period + 1):
-        if k < 2 * block + n:
-            break
-        d = np.abs(h[k - 2 * block:] - h[k - 2 * block - n:k - n]).max(axis=1)  # (2 block,)
-        if not np.all(np.isfinite(d)):
+    top = min(max_period, k - 2 * block)  # the largest n with enough points
+    if top < 1:
+        return 0
+    n_all = np.arange(1, top + 1)
+    rows = np.arange(k - 2 * block, k)
+    d = np.abs(h[rows][None] - h[rows[None, :] - n_all[:, None]]).max(axis=2)  # (top, 2 block)
+    finite = np.isfinite(d).all(axis=1)
+    last, prev = d[:, block:].max(axis=1), d[:, :block].max(axis=1)
+    for j, n in enumerate(n_all):
+        if not finite[j]:
             return 0
-        last, prev = float(d[block:].max()), float(d[:block].max())
-        if last <= 1e-3 * tol:
-            return n
-        if last >= prev:
+        lj, pj = float(last[j]), float(prev[j])
+        if lj <= 1e-3 * tol:
+            return int(n)
+        if lj >= pj:
             continue
-        r = min((last / prev) ** (n / block), 0.999)
-        if last * r / (1.0 - r) <= tol:
-            return n
+        r = min((lj / pj) ** (n / block), 0.999)
+        if lj * r / (1.0 - r) <= tol:
+            return int(n)
     return 0
