@@ -360,3 +360,69 @@ def test_bifurcation_interrupted_in_the_lyapunov_phase_keeps_the_sweep_without_e
     np.testing.assert_array_equal(ds.poincare_delta.sel(direction="up", helix="main.1").values,
                                   ref.poincare_delta.sel(direction="up", helix="main.1").values)
     _no_temporaries(tmp_path)
+
+
+# --------------------------------------------------------------------------- run-up
+def _run_up_reference():
+    from herringbone.results.run_up import linear_profile, run_up
+
+    return run_up(load_run("paper"), linear_profile(3000.0, 3300.0, 0.02), transient_periods=0, window_periods=2)
+
+
+def test_run_up_interrupted_by_a_second_ctrl_c_keeps_the_finished_chunks_bit_for_bit(monkeypatch):
+    """A KeyboardInterrupt at the 7th kernel call (0-based 6: six one-period chunks finished): the records of
+    those six chunks equal the uninterrupted run-up's first 6 x 32 records exactly, the flags are set, and the
+    order tracking covers the 3 whole two-period windows finished (the reference: the same call, not
+    interrupted)."""
+    ref = _run_up_reference().dataset
+    calls = _interrupt_at_call(monkeypatch, 6)
+    r = _run_up_reference()
+    ds = r.dataset
+    assert len(calls) == 7 and r.interrupted and ds.attrs["partial"] == 1
+    assert ds.sizes["time"] == 6 * 32 and ds.sizes["window"] == 3
+    np.testing.assert_array_equal(ds.mesh_te.values, ref.mesh_te.values[:6 * 32])
+    np.testing.assert_array_equal(ds.te_order_amplitude.values, ref.te_order_amplitude.values[:3])
+    # the profile time reached: the end of the sixth chunk, which is the time of its last record
+    assert ds.attrs["time_done_s"] == pytest.approx(float(ref.time.values[6 * 32 - 1]), rel=1e-12)
+    assert not ref.attrs["interrupted"] and ref.sizes["time"] > 6 * 32
+
+
+def test_run_up_first_ctrl_c_finishes_the_chunk_under_way_then_stops(monkeypatch):
+    """A real SIGINT raised while the 5th chunk runs (the first Ctrl-C is deferred): that chunk is finished and
+    kept, no later one is started: 5 chunks, equal to the uninterrupted run-up's first 5 x 32 records."""
+    import signal
+
+    ref = _run_up_reference().dataset
+    original = TrainBatch.advance
+    calls = []
+
+    def advance(self, *args, **kwargs):
+        calls.append(args[1])
+        out = original(self, *args, **kwargs)
+        if len(calls) == 5:
+            signal.raise_signal(signal.SIGINT)
+        return out
+
+    monkeypatch.setattr(TrainBatch, "advance", advance)
+    r = _run_up_reference()
+    assert len(calls) == 5 and r.interrupted and r.dataset.sizes["time"] == 5 * 32
+    np.testing.assert_array_equal(r.dataset.mesh_te.values, ref.mesh_te.values[:5 * 32])
+
+
+def test_run_up_cli_interrupted_writes_the_finished_part_and_exits_130(tmp_path, monkeypatch):
+    _interrupt_at_call(monkeypatch, 4)
+    out = tmp_path / "ru"
+    r = runner.invoke(app, ["simulate", "paper", "-o", str(out), "--run-up", "3000", "3300", "--duration", "0.02",
+                            "--transient", "0", "--window-periods", "2"])
+    assert r.exit_code == 130, r.output
+    assert "interrupted" in r.output and "128 records" in r.output.replace("\n", " ")
+    ds = xr.open_dataset(out / "run_up.nc")
+    assert ds.attrs["partial"] == 1 and ds.sizes["time"] == 4 * 32
+    ds.close()
+    _no_temporaries(out)
+
+
+def test_run_up_interrupted_before_any_chunk_raises_keyboard_interrupt(monkeypatch):
+    _interrupt_at_call(monkeypatch, 0)
+    with pytest.raises(KeyboardInterrupt):
+        _run_up_reference()

@@ -163,3 +163,8 @@ def _run_up(config_path, output, overrides, transient, periods, method, ramp, du
     else:
         out.print(f"  the profile is shorter than one window of {ds.attrs['window_periods']} mesh periods: no orders "
                   "tracked (lengthen it or lower --window-periods)")
+    if result.interrupted:
+        err.print(f"[yellow]interrupted[/] at t = {ds.attrs['time_done_s']:.6g} s of the profile's "
+                  f"{ds.attrs['profile_time_s'][-1] - ds.attrs['profile_time_s'][0]:.6g} s: {path} holds the "
+                  f"{ds.sizes['time']} records finished (attrs partial = 1)", soft_wrap=True)
+        raise typer.Exit(EXIT_INTERRUPTED)

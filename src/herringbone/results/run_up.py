@@ -39,7 +39,7 @@ import xarray as xr
 
 from ..config.run import as_run_config
 from ..errors import ConfigError, SimulationDiverged
-from ..integrate.fixed_step import ProgressCallback
+from ..integrate.fixed_step import ProgressCallback, _DeferredInterrupt
 from ..model.elements import helical_mesh
 from ..systems.stepping import check_steps_per_period
 from ..systems.train_batch import train_batch
@@ -234,6 +234,11 @@ class RunUpResult(DatasetResult):
     def meshes(self) -> list[str]:
         return [str(m) for m in self.dataset.mesh.values]
 
+    @property
+    def interrupted(self) -> bool:
+        """True if Ctrl-C stopped the run-up: the dataset holds the chunks finished before it."""
+        return bool(self.dataset.attrs.get("interrupted", 0))
+
     def peak(self, mesh=None, order: int = 1) -> tuple[float, float]:
         """Speed [rpm] and amplitude [m] of the largest order-tracked TE of ``mesh`` at ``order``."""
         a = self.dataset.te_order_amplitude.sel(mesh=mesh or self.meshes[0], order=order)
@@ -368,6 +373,9 @@ def run_up(
     Returns
     -------
     RunUpResult
+        After Ctrl-C once a chunk of the profile is finished: the chunks finished, with
+        ``attrs["interrupted"] = attrs["partial"] = 1`` and ``attrs["time_done_s"]`` the profile time reached
+        (the order tracking covers the whole windows finished).
 
     Raises
     ------
@@ -376,6 +384,8 @@ def run_up(
         profile's option or file), a train without a mesh, speed-dependent model arrays, bad settings.
     SimulationDiverged
         With the time and speed of the divergence and a suggested step.
+    KeyboardInterrupt
+        Ctrl-C before the first chunk of the profile was finished (nothing to keep).
     """
     run = as_run_config(config)
     spp, n_tr, steps_source = _settings(run, steps_per_period, samples_per_period, window_periods, chunk_periods,
@@ -444,26 +454,44 @@ class _March:
         recs = {k: [] for k in ("psi", "time", "rpm", "te", "force")}
         diverged = np.full(1, -1, dtype=np.int64)
         t, t_end = float(prof.time[0]), float(prof.time[-1])
-        while t < t_end:
-            buf = np.full((per_block * m, y.shape[0], 1), np.nan)
-            chunks = []  # (first step, start time, omega_m [rad/s], omega_e, rpm) of each chunk of the block
-            while t < t_end and len(chunks) < per_block:
-                c = self._chunk(t, step)
-                self.batch.at_speed(c[3], self._mean_load(t, c[2])).advance(
-                    y, step, self.chunk * self.spp, self.spp, buf, len(chunks) * m, self.spp // self.samples,
-                    diverged)
-                chunks.append(c)
-                if diverged[0] >= 0:
-                    self._diverged(c, int(diverged[0]))
-                step += self.chunk * self.spp
-                t += 2.0 * math.pi * self.chunk / c[2]
-            for k, v in self._records(chunks, buf[:len(chunks) * m, :, 0]).items():
-                recs[k].append(v)
-            if progress is not None:
-                progress(int(round(1000 * (min(t, t_end) - prof.time[0]))), int(round(1000 * prof.duration)))
+        interrupted = False
+        with _DeferredInterrupt() as sigint:
+            while t < t_end and not interrupted:
+                buf = np.full((per_block * m, y.shape[0], 1), np.nan)
+                chunks = []  # (first step, start time, omega_m [rad/s], omega_e, rpm) of each chunk of the block
+                while t < t_end and len(chunks) < per_block:
+                    if sigint.requested:
+                        interrupted = True
+                        break
+                    c = self._chunk(t, step)
+                    y_before = y.copy()
+                    try:
+                        self.batch.at_speed(c[3], self._mean_load(t, c[2])).advance(
+                            y, step, self.chunk * self.spp, self.spp, buf, len(chunks) * m, self.spp // self.samples,
+                            diverged)
+                    except KeyboardInterrupt:  # a second Ctrl-C: the chunk under way is not finished
+                        y[:] = y_before
+                        interrupted = True
+                        break
+                    chunks.append(c)
+                    if diverged[0] >= 0:
+                        self._diverged(c, int(diverged[0]))
+                    step += self.chunk * self.spp
+                    t += 2.0 * math.pi * self.chunk / c[2]
+                if chunks:
+                    for k, v in self._records(chunks, buf[:len(chunks) * m, :, 0]).items():
+                        recs[k].append(v)
+                if progress is not None:
+                    progress(int(round(1000 * (min(t, t_end) - prof.time[0]))), int(round(1000 * prof.duration)))
+        if not recs["psi"]:
+            raise KeyboardInterrupt  # interrupted before a chunk was finished: nothing to keep
+        if interrupted:
+            log.warning("run-up interrupted at t = %.6g s of %.6g s: the finished chunks are kept", t, t_end)
         data = {k: np.concatenate(v) for k, v in recs.items()}
         data["state_final"] = y[:, 0].copy()
         data["state_names"] = self.batch.state_names
+        data["interrupted"] = interrupted
+        data["time_done"] = t - float(prof.time[0])
         return data
 
     def _chunk(self, t: float, step: int) -> tuple:
@@ -569,5 +597,7 @@ def _dataset(run, spec, profile, data, spp, samples_per_period, window_periods, 
         "omega_n_rad_s": spec.scales.omega_n, "length_scale_m": spec.scales.length,
         "input_torque_Nm": float(spec.info.get("input_torque") or 0.0), "static_equilibrium": eq.message,
         "config_toml": run.to_toml(comments=False),
+        "interrupted": int(data["interrupted"]), "partial": int(data["interrupted"]),
+        "time_done_s": float(data["time_done"]),
     })
     return ds
