@@ -228,6 +228,15 @@ def test_curve_and_sinusoid_on_one_helix_are_refused(tmp_path):
         parse_train(_fp(te_amplitude_um=[1.0, -2.0]))
 
 
+def test_curve_settings_without_a_curve_are_refused_not_ignored():
+    """te_curve_period and te_curve_harmonics shape a measured curve only; set without one they would do nothing."""
+    with pytest.raises(ConfigError, match=r"te_curve_harmonics = 12 without a te_curve"):
+        parse_train(_fp(te_curve_harmonics=12))
+    with pytest.raises(ConfigError, match=r"te_curve_period = 'revolution' without a te_curve"):
+        parse_train(_fp(te_curve=["", ""], te_curve_period="revolution"))
+    assert parse_train(_fp(te_curve_harmonics=10)).meshes[0].te_curve is None  # the default: accepted
+
+
 _GOOD = [(i / 12, math.sin(2 * math.pi * i / 12)) for i in range(12)]
 
 

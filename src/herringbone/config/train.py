@@ -206,8 +206,12 @@ class MeshSpec(_Spec):
         return []
 
     def _curve_problems(self) -> list[str]:
-        if self.te_curve is None:
-            return []
+        if self.te_curve is None or all(p == "" for p in self.te_curve):
+            fields = type(self).model_fields
+            unused = [f"{f} = {getattr(self, f)!r}" for f in ("te_curve_period", "te_curve_harmonics")
+                      if getattr(self, f) != fields[f].default]
+            return [f"{', '.join(unused)} without a te_curve: these settings only shape a measured TE curve; give "
+                    "te_curve (a CSV per helix) or leave them out"] if unused else []
         out = []
         amp, ph = self.helix_values("te_amplitude_um"), self.helix_values("te_phase_deg")
         for h, path in enumerate(self.helix_values("te_curve")):
