@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SimulationDiverged
-from ..integrate.fixed_step import ProgressCallback, _DeferredInterrupt
+from ..integrate.fixed_step import ProgressCallback, DeferredInterrupt
 from ..systems.base import System
 from .classify import MotionClass
 from .pipeline import Collector, PipelineSettings, classify_points, forcing_frequencies, lyapunov_points
@@ -217,7 +217,7 @@ class _Engine:
         jobs = [self.start(r, c, 0, 0, None) for r, c in self.chains]
         period, cached = 0, (None, None)
         try:
-            with _DeferredInterrupt() as sigint:
+            with DeferredInterrupt() as sigint:
                 while jobs and not sigint.requested:
                     ids = tuple(j.index for j in jobs)
                     if cached[0] != ids:

@@ -41,7 +41,7 @@ from .evaluate import MapSettings, configs_on_grid, evaluate_points
 from .store import MapStore, MapStoreError, block_points
 
 __all__ = ["MapSpec", "MapResult", "TLSFiles", "run_map", "preflight", "map_run_size", "compute_chunk", "open_map",
-           "figure_dir", "MapStoreError", "MAX_POINTS_PER_AXIS", "MAX_POINTS"]
+           "figure_dir", "MapStoreError", "MAX_POINTS_PER_AXIS", "MAX_POINTS", "config_of"]
 
 log = logging.getLogger(__name__)
 
@@ -238,7 +238,7 @@ def compute_chunk(spec: dict, chunk_id: int, threads: int | None = None) -> tupl
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     from ..systems.train_statics import static_equilibrium
 
-    config = _config_of(spec)
+    config = config_of(spec)
     xs = np.linspace(*spec["x_range"], spec["nx"])
     ys = np.linspace(*spec["y_range"], spec["ny"])
     idx = block_points(spec["nx"], spec["ny"], spec["chunk"], chunk_id)
@@ -248,7 +248,7 @@ def compute_chunk(spec: dict, chunk_id: int, threads: int | None = None) -> tupl
     return chunk_id, evaluate_points(configs, MapSettings(**spec["settings"]), guess=guess)
 
 
-def _config_of(spec: dict) -> RunConfig:
+def config_of(spec: dict) -> RunConfig:
     """The RunConfig of a map specification (its TOML text, in its format)."""
     import tomllib
 

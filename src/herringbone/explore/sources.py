@@ -214,11 +214,11 @@ def _netcdf(p: Path) -> Source:
 
 
 def _map(p: Path) -> Source:
-    from ..distributed.map import _config_of, open_map
+    from ..distributed.map import config_of, open_map
 
     ds = open_map(p)
     spec = json.loads(ds.attrs["spec"])
-    run = _config_of(spec)
+    run = config_of(spec)
     axes = tuple(Axis(spec["axes"][a]["parameter"], tuple(spec["axes"][a]["paths"]), spec["axes"][a]["label"],
                       spec["axes"][a]["unit"], np.asarray(ds[a].values, dtype=float)) for a in ("x", "y"))
     s = spec["settings"]

@@ -24,7 +24,8 @@ import numpy as np
 from .budget import check_memory
 from ..systems.base import System
 
-__all__ = ["Trajectory", "RunStatus", "run_chunked", "integrate_rk4", "integrate_dop853", "ProgressCallback"]
+__all__ = ["Trajectory", "RunStatus", "run_chunked", "integrate_rk4", "integrate_dop853", "ProgressCallback",
+           "DeferredInterrupt"]
 
 log = logging.getLogger(__name__)
 
@@ -92,7 +93,7 @@ class RunStatus:
 RecordsCallback = Callable[[np.ndarray, np.ndarray], None]
 
 
-class _DeferredInterrupt:
+class DeferredInterrupt:
     """Within the block, a first SIGINT sets ``requested`` instead of raising; a second one raises at once.
 
     Only installed in the main thread and only over Python's default handler (an
@@ -179,7 +180,7 @@ def run_chunked(
     log.info("integrating %d + %d excitation periods of %d point(s), %d steps each", transient_periods,
              recorded_periods, P, steps_per_period)
     try:
-        with _DeferredInterrupt() as sigint:
+        with DeferredInterrupt() as sigint:
             done = _run_loop(system, y, done, total, per_chunk, per_rec, empty, diverged, sigint,
                              steps_per_period=steps_per_period, transient_periods=transient_periods,
                              record_every=record_every, on_records=on_records, psi0=psi0, progress=progress,
@@ -344,7 +345,7 @@ def integrate_dop853(
     done = total
     interrupted = False
     periods = np.broadcast_to(np.asarray(batch.period, dtype=float), (P,))
-    with _DeferredInterrupt() as sigint:
+    with DeferredInterrupt() as sigint:
         for p in range(P):
             def report(k, p=p):
                 if progress is not None:

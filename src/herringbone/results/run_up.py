@@ -39,7 +39,7 @@ import xarray as xr
 
 from ..config.run import as_run_config
 from ..errors import ConfigError, SimulationDiverged
-from ..integrate.fixed_step import ProgressCallback, _DeferredInterrupt
+from ..integrate.fixed_step import ProgressCallback, DeferredInterrupt
 from ..model.elements import helical_mesh
 from ..systems.stepping import check_steps_per_period
 from ..systems.train_batch import train_batch
@@ -455,7 +455,7 @@ class _March:
         diverged = np.full(1, -1, dtype=np.int64)
         t, t_end = float(prof.time[0]), float(prof.time[-1])
         interrupted = False
-        with _DeferredInterrupt() as sigint:
+        with DeferredInterrupt() as sigint:
             while t < t_end and not interrupted:
                 buf = np.full((per_block * m, y.shape[0], 1), np.nan)
                 chunks = []  # (first step, start time, omega_m [rad/s], omega_e, rpm) of each chunk of the block
