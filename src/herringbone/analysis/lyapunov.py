@@ -6,6 +6,13 @@ integrated together with a copy displaced by d0; after each excitation period th
 separation d is measured, ln(d/d0) accumulated, and the copy pulled back to distance
 d0 along the separation (Benettin et al. 1980). All points of a sweep and their copies
 run as one ensemble through the compiled kernel (the system's ``tiled`` wrapper).
+A System with ``advance_renormalised`` (the gear train,
+:meth:`~herringbone.systems.train_batch.TrainBatch.advance_renormalised`) runs the whole
+measurement loop, integration and renormalisation, inside compiled code (one call per about
+:data:`_CALL_POINT_STEPS` point-steps, for progress and Ctrl-C); any other System is advanced
+from Python one renormalisation interval at a time. Both apply the same compiled renormalisation
+(:func:`herringbone.kernels.train_template.renormalise_pairs` and ``renormalise_qr``), so the
+two paths give the same bits.
 
 The k largest exponents (:func:`lyapunov_spectrum`) follow k separations at once, all
 k + 1 trajectories of every point in one batch, re-orthonormalised by QR (Gram-Schmidt)
@@ -27,6 +34,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..integrate.fixed_step import ProgressCallback, run_chunked
+from ..kernels.train_template import orthonormal_rows, project_columns, renormalise_pairs, renormalise_qr
 from ..systems.base import System
 
 __all__ = ["LyapunovResult", "largest_lyapunov", "LyapunovSpectrum", "lyapunov_spectrum", "kaplan_yorke_dimension"]
@@ -50,24 +58,21 @@ def _column_means(a: np.ndarray) -> np.ndarray:
     return _column_dots(a, np.ones_like(a)) / a.shape[0]
 
 
-def _projector(system: System):
-    """``project(v)``: ``v`` (n, P) with the system's neutral (rigid-body) directions left out.
+#: Point-steps (trajectories x steps) per compiled call of the measurement loop: about a second of the
+#: train kernel at most, so that progress is reported and Ctrl-C honoured between calls.
+_CALL_POINT_STEPS = 400_000
 
-    Neutral directions (:meth:`System.neutral_directions`) are not dynamics; the identity
-    when the system declares none.
+
+def _neutral(system: System) -> np.ndarray:
+    """The system's neutral (rigid-body) directions (n_state, m), m = 0 when it declares none.
+
+    Neutral directions (:meth:`System.neutral_directions`) are not dynamics: they are projected
+    out of every separation.
     """
     neutral = system.neutral_directions() if hasattr(system, "neutral_directions") else None
-
-    def project(v):
-        if neutral is None:
-            return v
-        out = v.copy()
-        for j in range(neutral.shape[1]):
-            col = np.broadcast_to(neutral[:, j:j + 1], v.shape)
-            out -= col * _column_dots(col, v)
-        return out
-
-    return project
+    if neutral is None:
+        return np.zeros((system.n_state, 0))
+    return np.ascontiguousarray(neutral, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -137,9 +142,9 @@ def largest_lyapunov(
     ConfigError
         For an option out of range (named, with its value and the valid range; a ValueError).
     """
-    neutral = system.neutral_directions() if hasattr(system, "neutral_directions") else None
+    neutral = _neutral(system)
     problems = _spectrum_problems(system, y0, 1, steps_per_period, periods, transient_periods, None, n_blocks, d0,
-                                  0 if neutral is None else neutral.shape[1])
+                                  neutral.shape[1])
     if problems:
         raise ConfigError(problems, "largest_lyapunov options")
     P, n = system.size, system.n_state
@@ -153,28 +158,17 @@ def largest_lyapunov(
         bad0 = np.zeros(P, dtype=bool)
     if progress is not None:
         progress(transient_periods, total)
-    ens = system.tiled(2)
     # one separation direction for every point, so a point's exponent does not depend on the batch it is in
-    project = _projector(system)
     rng = np.random.default_rng(seed)
-    u = project(rng.normal(size=(n, 1)))
+    u = project_columns(rng.normal(size=(n, 1)), neutral)
     u = np.repeat(u / np.sqrt(_column_dots(u, u)), P, axis=1)
     scale = d0 * np.maximum(1.0, np.sqrt(_column_dots(y, y)))
     Y = np.ascontiguousarray(np.concatenate([y, y + scale * u], axis=1))
-    diverged = np.full(2 * P, -1, dtype=np.int64)
-    empty = np.zeros((0, n, 2 * P))
-    hist = np.zeros((periods, P))
-    for k in range(periods):
-        step0 = (transient_periods + k) * steps_per_period
-        ens.advance(Y, step0, steps_per_period, steps_per_period, empty, 0, steps_per_period, diverged)
-        diff = project(Y[:, P:] - Y[:, :P])
-        d = np.sqrt(_column_dots(diff, diff))
-        ok = np.isfinite(d) & (d > 0)
-        hist[k] = np.where(ok, np.log(np.where(ok, d, 1.0) / scale), np.nan)
-        # pull the copy back to distance d0 along the separation
-        Y[:, P:] = Y[:, :P] + diff * np.where(ok, scale / np.where(ok, d, 1.0), 0.0)
-        if progress is not None and (k % 10 == 9 or k == periods - 1):
-            progress(transient_periods + k + 1, total)
+    growth, diverged = _renormalised_run(system, Y, P, neutral, scale, np.zeros((0, n, P)), steps_per_period,
+                                         steps_per_period, transient_periods, periods, progress)
+    d = growth[:, 0]
+    ok = np.isfinite(d) & (d > 0)
+    hist = np.where(ok, np.log(np.where(ok, d, 1.0) / scale), np.nan)  # ln(d_k / d0) of every period
     period = system.period
     per_period, err = _block_stats(hist, n_blocks)  # per period
     success = ~bad0 & np.all(diverged.reshape(2, P) < 0, axis=0) & np.all(np.isfinite(hist), axis=0)
@@ -257,40 +251,6 @@ def kaplan_yorke_dimension(exponents: np.ndarray) -> np.ndarray:
     d = np.where(j == 0, 0.0, np.where(j < k, j + part / np.abs(lam[ji, cols]), np.nan))
     d = np.where(np.all(np.isfinite(lam), axis=0), d, np.nan)
     return float(d[0]) if one else d
-
-
-def _gram_schmidt(columns: list[np.ndarray]) -> tuple[list[np.ndarray], np.ndarray]:
-    """QR of every point's matrix [c_1 ... c_k] by modified Gram-Schmidt, each column twice.
-
-    Parameters
-    ----------
-    columns : list of k ndarrays (n, P)
-
-    Returns
-    -------
-    q : list of k ndarrays (n, P)
-        Orthonormal columns.
-    r_diag : ndarray (k, P)
-        |R_jj| (the growth of the j-th direction orthogonal to the previous ones).
-
-    Notes
-    -----
-    Sums in the fixed order of :func:`_column_dots`, so a point's result does not depend on
-    its batch (a batched LAPACK QR may block differently for different batch shapes).
-    The second pass ("twice is enough") keeps the columns orthogonal to rounding when they
-    differ in length by many orders of magnitude, as strongly contracting directions do.
-    """
-    q: list[np.ndarray] = []
-    r_diag = np.empty((len(columns), columns[0].shape[1]))
-    for j, c in enumerate(columns):
-        v = c.copy()
-        for _ in range(2):
-            for u in q:
-                v -= u * _column_dots(u, v)
-        r = np.sqrt(_column_dots(v, v))
-        r_diag[j] = r
-        q.append(v / np.where(r > 0, r, 1.0))
-    return q, r_diag
 
 
 def _spectrum_problems(system: System, y0, k, steps_per_period, periods, transient_periods, renorm_every, n_blocks,
@@ -392,11 +352,9 @@ def lyapunov_spectrum(
     ConfigError
         For an option out of range (named, with its value and the valid range).
     """
-    project = _projector(system)
-    neutral = system.neutral_directions() if hasattr(system, "neutral_directions") else None
-    n_neutral = 0 if neutral is None else neutral.shape[1]
+    neutral = _neutral(system)
     problems = _spectrum_problems(system, y0, k, steps_per_period, periods, transient_periods, renorm_every, n_blocks,
-                                  d0, n_neutral)
+                                  d0, neutral.shape[1])
     if problems:
         raise ConfigError(problems, "lyapunov_spectrum options")
     every = steps_per_period if renorm_every is None else int(renorm_every)
@@ -410,47 +368,79 @@ def lyapunov_spectrum(
         bad0 = st.diverged_at >= 0
     if progress is not None:
         progress(transient_periods, total)
+    # the same k start directions for every point (orthonormal, neutral directions left out)
     rng = np.random.default_rng(seed)
-    q0, _ = _gram_schmidt([project(c[:, None]) for c in rng.normal(size=(k, n))])
-    q0 = [np.repeat(c, P, axis=1) for c in q0]
+    q0 = np.ascontiguousarray(np.repeat(orthonormal_rows(rng.normal(size=(k, n)), neutral)[:, :, None], P, axis=2))
+    scale = d0 * np.maximum(1.0, np.sqrt(_column_dots(y, y)))
+    Y = np.ascontiguousarray(np.concatenate([y] + [y + scale * q0[j] for j in range(k)], axis=1))
+    growth, diverged = _renormalised_run(system, Y, P, neutral, scale, q0, steps_per_period, every,
+                                         transient_periods, periods, progress)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging point turns NaN and is flagged
-        hist, diverged = _qr_history(system, y, q0, project, d0, steps_per_period, every, transient_periods, periods,
-                                     progress)
+        hist = _qr_history(growth, scale, steps_per_period // every)
     return _spectrum_result(system, hist, n_blocks, bad0, diverged.reshape(k + 1, P))
 
 
-def _qr_history(system, y, q0, project, d0, steps_per_period, every, transient_periods, periods, progress):
-    """The measurement loop of :func:`lyapunov_spectrum`.
+def _qr_history(growth: np.ndarray, scale: np.ndarray, per_period: int) -> np.ndarray:
+    """ln(|R_jj| / d0) summed over each period, (periods, k, P), from |R_jj| of every interval ``growth``
+    (periods per_period, k, P); NaN for a period in which a point's R had a zero or non-finite diagonal."""
+    n_int, k, P = growth.shape
+    g = growth.reshape(n_int // per_period, per_period, k, P)
+    ok = np.all(np.isfinite(g) & (g > 0), axis=2, keepdims=True)
+    logs = np.where(ok, np.log(np.where(ok, g, scale) / scale), np.nan)
+    hist = np.zeros((n_int // per_period, k, P))
+    for s in range(per_period):  # in interval order
+        hist += logs[:, s]
+    return hist
+
+
+def _renormalised_run(system, Y, P, neutral, scale, q0, steps_per_period, every, transient_periods, periods,
+                      progress):
+    """The measurement loop: ``every`` steps of all trajectories, then the renormalisation, for ``periods`` periods.
+
+    Parameters
+    ----------
+    Y : ndarray (n, (k + 1) P)
+        The P points, then copy j of point p at column (j + 1) P + p (k = 1 when ``q0`` has no rows);
+        advanced in place.
+    q0 : ndarray (k, n, P) or (0, n, P)
+        The QR fall-back directions (:func:`~herringbone.kernels.train_template.renormalise_qr`), or none
+        for the two-trajectory renormalisation (:func:`~herringbone.kernels.train_template.renormalise_pairs`).
 
     Returns
     -------
-    hist : ndarray (periods, k, P)
-        ln(|R_jj| / d0) summed over each period.
+    growth : ndarray (periods steps_per_period / every, k, P)
+        The separation (k = 1) or |R_jj| of every point after every interval.
     diverged : ndarray ((k + 1) P,) int
         Divergence step of every trajectory (-1: none).
     """
-    (n, P), k = y.shape, len(q0)
+    k = max(q0.shape[0], 1)
     ens = system.tiled(k + 1)
-    q = list(q0)
-    scale = d0 * np.maximum(1.0, np.sqrt(_column_dots(y, y)))
-    Y = np.ascontiguousarray(np.concatenate([y] + [y + scale * c for c in q], axis=1))
+    per_period = steps_per_period // every
+    growth = np.zeros((periods * per_period, k, P))
     diverged = np.full((k + 1) * P, -1, dtype=np.int64)
-    empty = np.zeros((0, n, (k + 1) * P))
-    hist = np.zeros((periods, k, P))
-    for m in range(periods):
-        for s in range(steps_per_period // every):
-            step0 = (transient_periods + m) * steps_per_period + s * every
-            ens.advance(Y, step0, every, steps_per_period, empty, 0, steps_per_period, diverged)
-            base = Y[:, :P]
-            q_new, r = _gram_schmidt([project(Y[:, (j + 1) * P:(j + 2) * P] - base) for j in range(k)])
-            ok = np.all(np.isfinite(r) & (r > 0), axis=0)
-            hist[m] += np.where(ok, np.log(np.where(ok, r, scale) / scale), np.nan)
-            for j in range(k):  # reset the copies to d0 along the new directions (the start ones where lost)
-                q[j] = np.where(ok, q_new[j], q0[j])
-                Y[:, (j + 1) * P:(j + 2) * P] = base + scale * q[j]
-        if progress is not None and (m % 10 == 9 or m == periods - 1):
-            progress(transient_periods + m + 1, transient_periods + periods)
-    return hist, diverged
+    first = transient_periods * steps_per_period
+    total = transient_periods + periods
+    compiled = getattr(ens, "advance_renormalised", None)
+    if compiled is not None:
+        chunk = max(1, _CALL_POINT_STEPS // ((k + 1) * P * steps_per_period))
+        for m0 in range(0, periods, chunk):
+            m1 = min(periods, m0 + chunk)
+            compiled(Y, P, first + m0 * steps_per_period, (m1 - m0) * per_period, every, steps_per_period, diverged,
+                     neutral, scale, q0, growth[m0 * per_period:m1 * per_period])
+            if progress is not None:
+                progress(transient_periods + m1, total)
+        return growth, diverged
+    empty = np.zeros((0, system.n_state, (k + 1) * P))
+    for m in range(periods * per_period):
+        ens.advance(Y, first + m * every, every, steps_per_period, empty, 0, steps_per_period, diverged)
+        if q0.shape[0] == 0:
+            renormalise_pairs(Y, P, neutral, scale, growth[m, 0])
+        else:
+            renormalise_qr(Y, P, neutral, scale, q0, growth[m])
+        done = (m + 1) // per_period
+        if progress is not None and (m + 1) % per_period == 0 and (done % 10 == 0 or done == periods):
+            progress(transient_periods + done, total)
+    return growth, diverged
 
 
 def _block_stats(hist: np.ndarray, n_blocks: int) -> tuple[np.ndarray, np.ndarray]:
