@@ -6,13 +6,12 @@ integrated together with a copy displaced by d0; after each excitation period th
 separation d is measured, ln(d/d0) accumulated, and the copy pulled back to distance
 d0 along the separation (Benettin et al. 1980). All points of a sweep and their copies
 run as one ensemble through the compiled kernel (the system's ``tiled`` wrapper).
-A System with ``advance_renormalised`` (the gear train,
-:meth:`~herringbone.systems.train_batch.TrainBatch.advance_renormalised`) runs the whole
-measurement loop, integration and renormalisation, inside compiled code (one call per about
-:data:`_CALL_POINT_STEPS` point-steps, for progress and Ctrl-C); any other System is advanced
-from Python one renormalisation interval at a time. Both apply the same compiled renormalisation
-(:func:`herringbone.kernels.train_template.renormalise_pairs` and ``renormalise_qr``), so the
-two paths give the same bits.
+The measurement loop advances the ensemble from Python one renormalisation interval at a
+time (one compiled kernel call each) and renormalises it in compiled code (below: no fast-math,
+sums over the state in index order, so a point's bits do not depend on its batch). A loop
+entirely inside compiled code, for the train's kernel, gave the same bits but ran 2-29 % slower
+on the paper train (benchmarks/README.md, issue 13): the per-interval return to Python costs
+less than what the larger compiled unit lost.
 
 The k largest exponents (:func:`lyapunov_spectrum`) follow k separations at once, all
 k + 1 trajectories of every point in one batch, re-orthonormalised by QR (Gram-Schmidt)
@@ -31,10 +30,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from ..errors import ConfigError
 from ..integrate.fixed_step import ProgressCallback, run_chunked
-from ..kernels.train_template import orthonormal_rows, project_columns, renormalise_pairs, renormalise_qr
 from ..systems.base import System
 
 __all__ = ["LyapunovResult", "largest_lyapunov", "LyapunovSpectrum", "lyapunov_spectrum", "kaplan_yorke_dimension"]
@@ -58,11 +57,6 @@ def _column_means(a: np.ndarray) -> np.ndarray:
     return _column_dots(a, np.ones_like(a)) / a.shape[0]
 
 
-#: Point-steps (trajectories x steps) per compiled call of the measurement loop: about a second of the
-#: train kernel at most, so that progress is reported and Ctrl-C honoured between calls.
-_CALL_POINT_STEPS = 400_000
-
-
 def _neutral(system: System) -> np.ndarray:
     """The system's neutral (rigid-body) directions (n_state, m), m = 0 when it declares none.
 
@@ -73,6 +67,168 @@ def _neutral(system: System) -> np.ndarray:
     if neutral is None:
         return np.zeros((system.n_state, 0))
     return np.ascontiguousarray(neutral, dtype=float)
+
+
+# The renormalisation, compiled without fast-math (exact division and square root, no contraction or
+# reassociation): the same IEEE operations, in the same order, as the NumPy loop it replaced.
+
+
+@njit(cache=True, error_model="numpy")
+def _project_into(v, w, neutral):
+    """v (n,) less its components along the orthonormal columns of ``neutral`` (n, m), in place.
+
+    Every dot product is taken with the unprojected v (kept in the scratch w (n,)), summed over i in
+    index order.
+    """
+    n = v.shape[0]
+    if neutral.shape[1] == 0:
+        return
+    for i in range(n):
+        w[i] = v[i]
+    for j in range(neutral.shape[1]):
+        dot = neutral[0, j] * w[0]
+        for i in range(1, n):
+            dot = dot + neutral[i, j] * w[i]
+        for i in range(n):
+            v[i] = v[i] - neutral[i, j] * dot
+
+
+@njit(cache=True, error_model="numpy")
+def _separation(Y, p, c, P, neutral, v, w):
+    """v (n,) = Y[:, c P + p] - Y[:, p] (copy c of point p less the point), neutral directions projected out."""
+    for i in range(Y.shape[0]):
+        v[i] = Y[i, c * P + p] - Y[i, p]
+    _project_into(v, w, neutral)
+
+
+@njit(cache=True, error_model="numpy")
+def _norm(v):
+    """sqrt(sum v_i^2), summed in index order."""
+    s = v[0] * v[0]
+    for i in range(1, v.shape[0]):
+        s = s + v[i] * v[i]
+    return np.sqrt(s)
+
+
+@njit(cache=True, error_model="numpy")
+def _gram_schmidt_rows(V, r):
+    """Rows of V (k, n) orthonormalised in place by modified Gram-Schmidt, each row twice; r (k,) = |R_jj|.
+
+    The second pass ("twice is enough") keeps the rows orthogonal to rounding when they differ in
+    length by many orders of magnitude, as strongly contracting directions do. A zero or non-finite
+    row is divided by 1.
+    """
+    k, n = V.shape
+    for j in range(k):
+        for _ in range(2):
+            for m in range(j):
+                dot = V[m, 0] * V[j, 0]
+                for i in range(1, n):
+                    dot = dot + V[m, i] * V[j, i]
+                for i in range(n):
+                    V[j, i] = V[j, i] - V[m, i] * dot
+        rj = _norm(V[j])
+        r[j] = rj
+        den = rj if rj > 0 else 1.0
+        for i in range(n):
+            V[j, i] = V[j, i] / den
+
+
+@njit(cache=True, error_model="numpy")
+def _project_columns(A, neutral):
+    """A copy of A (n, m) with the neutral directions (n, n_neutral; orthonormal columns) projected out of each
+    column."""
+    out = np.empty_like(A)
+    v = np.empty(A.shape[0])
+    w = np.empty(A.shape[0])
+    for c in range(A.shape[1]):
+        for i in range(A.shape[0]):
+            v[i] = A[i, c]
+        _project_into(v, w, neutral)
+        for i in range(A.shape[0]):
+            out[i, c] = v[i]
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _orthonormal_rows(R, neutral):
+    """The rows of R (k, n) with the neutral directions projected out, then orthonormalised (k, n)."""
+    V = np.empty_like(R)
+    w = np.empty(R.shape[1])
+    for j in range(R.shape[0]):
+        for i in range(R.shape[1]):
+            V[j, i] = R[j, i]
+        _project_into(V[j], w, neutral)
+    _gram_schmidt_rows(V, np.empty(R.shape[0]))
+    return V
+
+
+@njit(cache=True, error_model="numpy")
+def _renormalise_pairs(Y, P, neutral, scale, d):
+    """Two-trajectory renormalisation of every point (Benettin et al. 1980), in place.
+
+    Parameters
+    ----------
+    Y : ndarray (n, 2 P)
+        Points 0..P-1 and their copies P..2P-1; each copy is reset to the distance ``scale[p]`` from its
+        point along the separation (neutral directions projected out), or onto the point where the
+        separation is zero or not finite.
+    P : int
+    neutral : ndarray (n, m)
+        Orthonormal neutral directions (m may be 0).
+    scale : ndarray (P,)
+        The reference separation of every point.
+    d : ndarray (P,)
+        Receives the separation |y_copy - y| (projected) before the reset.
+    """
+    n = Y.shape[0]
+    v = np.empty(n)
+    w = np.empty(n)
+    for p in range(P):
+        _separation(Y, p, 1, P, neutral, v, w)
+        dp = _norm(v)
+        d[p] = dp
+        c = scale[p] / dp if (np.isfinite(dp) and dp > 0) else 0.0
+        for i in range(n):
+            Y[i, P + p] = Y[i, p] + v[i] * c
+
+
+@njit(cache=True, error_model="numpy")
+def _renormalise_qr(Y, P, neutral, scale, q0, r):
+    """QR renormalisation of k copies of every point (Benettin et al. 1980; Shimada & Nagashima 1979), in place.
+
+    Parameters
+    ----------
+    Y : ndarray (n, (k + 1) P)
+        Points 0..P-1, then copy j of point p at column (j + 1) P + p; the separations (neutral
+        directions projected out) are orthonormalised by modified Gram-Schmidt and each copy reset to
+        ``scale[p]`` along its new direction (along ``q0`` where a point's R has a zero or non-finite
+        diagonal).
+    P : int
+    neutral : ndarray (n, m)
+    scale : ndarray (P,)
+    q0 : ndarray (k, n, P)
+        The fall-back directions.
+    r : ndarray (k, P)
+        Receives |R_jj| of every point.
+    """
+    k, n = q0.shape[0], Y.shape[0]
+    V = np.empty((k, n))
+    w = np.empty(n)
+    rr = np.empty(k)
+    for p in range(P):
+        for j in range(k):
+            _separation(Y, p, j + 1, P, neutral, V[j], w)
+        _gram_schmidt_rows(V, rr)
+        ok = True
+        for j in range(k):
+            r[j, p] = rr[j]
+            if not (np.isfinite(rr[j]) and rr[j] > 0):
+                ok = False
+        for j in range(k):
+            for i in range(n):
+                qi = V[j, i] if ok else q0[j, i, p]
+                Y[i, (j + 1) * P + p] = Y[i, p] + scale[p] * qi
 
 
 @dataclass(frozen=True)
@@ -160,7 +316,7 @@ def largest_lyapunov(
         progress(transient_periods, total)
     # one separation direction for every point, so a point's exponent does not depend on the batch it is in
     rng = np.random.default_rng(seed)
-    u = project_columns(rng.normal(size=(n, 1)), neutral)
+    u = _project_columns(rng.normal(size=(n, 1)), neutral)
     u = np.repeat(u / np.sqrt(_column_dots(u, u)), P, axis=1)
     scale = d0 * np.maximum(1.0, np.sqrt(_column_dots(y, y)))
     Y = np.ascontiguousarray(np.concatenate([y, y + scale * u], axis=1))
@@ -370,7 +526,7 @@ def lyapunov_spectrum(
         progress(transient_periods, total)
     # the same k start directions for every point (orthonormal, neutral directions left out)
     rng = np.random.default_rng(seed)
-    q0 = np.ascontiguousarray(np.repeat(orthonormal_rows(rng.normal(size=(k, n)), neutral)[:, :, None], P, axis=2))
+    q0 = np.ascontiguousarray(np.repeat(_orthonormal_rows(rng.normal(size=(k, n)), neutral)[:, :, None], P, axis=2))
     scale = d0 * np.maximum(1.0, np.sqrt(_column_dots(y, y)))
     Y = np.ascontiguousarray(np.concatenate([y] + [y + scale * q0[j] for j in range(k)], axis=1))
     growth, diverged = _renormalised_run(system, Y, P, neutral, scale, q0, steps_per_period, every,
@@ -382,7 +538,7 @@ def lyapunov_spectrum(
 
 def _qr_history(growth: np.ndarray, scale: np.ndarray, per_period: int) -> np.ndarray:
     """ln(|R_jj| / d0) summed over each period, (periods, k, P), from |R_jj| of every interval ``growth``
-    (periods per_period, k, P); NaN for a period in which a point's R had a zero or non-finite diagonal."""
+    (periods * per_period, k, P); NaN for a period in which a point's R had a zero or non-finite diagonal."""
     n_int, k, P = growth.shape
     g = growth.reshape(n_int // per_period, per_period, k, P)
     ok = np.all(np.isfinite(g) & (g > 0), axis=2, keepdims=True)
@@ -395,7 +551,7 @@ def _qr_history(growth: np.ndarray, scale: np.ndarray, per_period: int) -> np.nd
 
 def _renormalised_run(system, Y, P, neutral, scale, q0, steps_per_period, every, transient_periods, periods,
                       progress):
-    """The measurement loop: ``every`` steps of all trajectories, then the renormalisation, for ``periods`` periods.
+    """The measurement loop: ``every`` steps of all trajectories (one kernel call), then the renormalisation.
 
     Parameters
     ----------
@@ -403,12 +559,12 @@ def _renormalised_run(system, Y, P, neutral, scale, q0, steps_per_period, every,
         The P points, then copy j of point p at column (j + 1) P + p (k = 1 when ``q0`` has no rows);
         advanced in place.
     q0 : ndarray (k, n, P) or (0, n, P)
-        The QR fall-back directions (:func:`~herringbone.kernels.train_template.renormalise_qr`), or none
-        for the two-trajectory renormalisation (:func:`~herringbone.kernels.train_template.renormalise_pairs`).
+        The QR fall-back directions (:func:`_renormalise_qr`), or none
+        for the two-trajectory renormalisation (:func:`_renormalise_pairs`).
 
     Returns
     -------
-    growth : ndarray (periods steps_per_period / every, k, P)
+    growth : ndarray (periods * steps_per_period // every, k, P)
         The separation (k = 1) or |R_jj| of every point after every interval.
     diverged : ndarray ((k + 1) P,) int
         Divergence step of every trajectory (-1: none).
@@ -420,23 +576,13 @@ def _renormalised_run(system, Y, P, neutral, scale, q0, steps_per_period, every,
     diverged = np.full((k + 1) * P, -1, dtype=np.int64)
     first = transient_periods * steps_per_period
     total = transient_periods + periods
-    compiled = getattr(ens, "advance_renormalised", None)
-    if compiled is not None:
-        chunk = max(1, _CALL_POINT_STEPS // ((k + 1) * P * steps_per_period))
-        for m0 in range(0, periods, chunk):
-            m1 = min(periods, m0 + chunk)
-            compiled(Y, P, first + m0 * steps_per_period, (m1 - m0) * per_period, every, steps_per_period, diverged,
-                     neutral, scale, q0, growth[m0 * per_period:m1 * per_period])
-            if progress is not None:
-                progress(transient_periods + m1, total)
-        return growth, diverged
     empty = np.zeros((0, system.n_state, (k + 1) * P))
     for m in range(periods * per_period):
         ens.advance(Y, first + m * every, every, steps_per_period, empty, 0, steps_per_period, diverged)
         if q0.shape[0] == 0:
-            renormalise_pairs(Y, P, neutral, scale, growth[m, 0])
+            _renormalise_pairs(Y, P, neutral, scale, growth[m, 0])
         else:
-            renormalise_qr(Y, P, neutral, scale, q0, growth[m])
+            _renormalise_qr(Y, P, neutral, scale, q0, growth[m])
         done = (m + 1) // per_period
         if progress is not None and (m + 1) % per_period == 0 and (done % 10 == 0 or done == periods):
             progress(transient_periods + done, total)

@@ -16,179 +16,7 @@ how a run is cut into calls. Rolling elements that cannot touch for any point of
 exclude FMA contraction and reassociation, so every point's arithmetic is the same IEEE operations
 whatever block it is in: a point's trajectory is bit-identical across batch sizes and chunkings.
 The thread count comes from :mod:`herringbone.kernels.threads` (cacheable).
-
-Lyapunov exponents. ``rk4_lyapunov`` of the generated module integrates reference trajectories
-and their displaced copies, stored as further points of the same batch (so each point's arithmetic
-is ``rk4_run``'s), and renormalises the separations every ``every`` steps without returning to
-Python. The renormalisation (:func:`renormalise_pairs`, :func:`renormalise_qr`) is compiled here,
-at module level, once for both that loop and the per-interval loop of
-:mod:`herringbone.analysis.lyapunov` for any other System: the same operations in the same order
-either way, without fast-math (no reassociation, no contraction, exact division and square root),
-sums over the state in index order, so a point's numbers do not depend on its batch.
 """
-
-import numpy as np
-from numba import njit
-
-__all__ = ["TEMPLATE", "STEPS", "project_columns", "orthonormal_rows", "renormalise_pairs", "renormalise_qr"]
-
-
-@njit(cache=True, error_model="numpy")
-def _project_into(v, w, neutral):
-    """v (n,) less its components along the orthonormal columns of ``neutral`` (n, m), in place.
-
-    Every dot product is taken with the unprojected v (kept in the scratch w (n,)), summed over i in
-    index order.
-    """
-    n = v.shape[0]
-    if neutral.shape[1] == 0:
-        return
-    for i in range(n):
-        w[i] = v[i]
-    for j in range(neutral.shape[1]):
-        dot = neutral[0, j] * w[0]
-        for i in range(1, n):
-            dot = dot + neutral[i, j] * w[i]
-        for i in range(n):
-            v[i] = v[i] - neutral[i, j] * dot
-
-
-@njit(cache=True, error_model="numpy")
-def _separation(Y, p, c, P, neutral, v, w):
-    """v (n,) = Y[:, c P + p] - Y[:, p] (copy c of point p less the point), neutral directions projected out."""
-    for i in range(Y.shape[0]):
-        v[i] = Y[i, c * P + p] - Y[i, p]
-    _project_into(v, w, neutral)
-
-
-@njit(cache=True, error_model="numpy")
-def _norm(v):
-    """sqrt(sum v_i^2), summed in index order."""
-    s = v[0] * v[0]
-    for i in range(1, v.shape[0]):
-        s = s + v[i] * v[i]
-    return np.sqrt(s)
-
-
-@njit(cache=True, error_model="numpy")
-def _gram_schmidt_rows(V, r):
-    """Rows of V (k, n) orthonormalised in place by modified Gram-Schmidt, each row twice; r (k,) = |R_jj|.
-
-    The second pass ("twice is enough") keeps the rows orthogonal to rounding when they differ in
-    length by many orders of magnitude, as strongly contracting directions do. A zero or non-finite
-    row is divided by 1.
-    """
-    k, n = V.shape
-    for j in range(k):
-        for _ in range(2):
-            for m in range(j):
-                dot = V[m, 0] * V[j, 0]
-                for i in range(1, n):
-                    dot = dot + V[m, i] * V[j, i]
-                for i in range(n):
-                    V[j, i] = V[j, i] - V[m, i] * dot
-        rj = _norm(V[j])
-        r[j] = rj
-        den = rj if rj > 0 else 1.0
-        for i in range(n):
-            V[j, i] = V[j, i] / den
-
-
-@njit(cache=True, error_model="numpy")
-def project_columns(A, neutral):
-    """A copy of A (n, m) with the neutral directions (n, n_neutral; orthonormal columns) projected out of each column."""
-    out = np.empty_like(A)
-    v = np.empty(A.shape[0])
-    w = np.empty(A.shape[0])
-    for c in range(A.shape[1]):
-        for i in range(A.shape[0]):
-            v[i] = A[i, c]
-        _project_into(v, w, neutral)
-        for i in range(A.shape[0]):
-            out[i, c] = v[i]
-    return out
-
-
-@njit(cache=True, error_model="numpy")
-def orthonormal_rows(R, neutral):
-    """The rows of R (k, n) with the neutral directions projected out, then orthonormalised (k, n)."""
-    V = np.empty_like(R)
-    w = np.empty(R.shape[1])
-    for j in range(R.shape[0]):
-        for i in range(R.shape[1]):
-            V[j, i] = R[j, i]
-        _project_into(V[j], w, neutral)
-    _gram_schmidt_rows(V, np.empty(R.shape[0]))
-    return V
-
-
-@njit(cache=True, error_model="numpy")
-def renormalise_pairs(Y, P, neutral, scale, d):
-    """Two-trajectory renormalisation of every point (Benettin et al. 1980), in place.
-
-    Parameters
-    ----------
-    Y : ndarray (n, 2 P)
-        Points 0..P-1 and their copies P..2P-1; each copy is reset to the distance ``scale[p]`` from its
-        point along the separation (neutral directions projected out), or onto the point where the
-        separation is zero or not finite.
-    P : int
-    neutral : ndarray (n, m)
-        Orthonormal neutral directions (m may be 0).
-    scale : ndarray (P,)
-        The reference separation of every point.
-    d : ndarray (P,)
-        Receives the separation |y_copy - y| (projected) before the reset.
-    """
-    n = Y.shape[0]
-    v = np.empty(n)
-    w = np.empty(n)
-    for p in range(P):
-        _separation(Y, p, 1, P, neutral, v, w)
-        dp = _norm(v)
-        d[p] = dp
-        c = scale[p] / dp if (np.isfinite(dp) and dp > 0) else 0.0
-        for i in range(n):
-            Y[i, P + p] = Y[i, p] + v[i] * c
-
-
-@njit(cache=True, error_model="numpy")
-def renormalise_qr(Y, P, neutral, scale, q0, r):
-    """QR renormalisation of k copies of every point (Benettin et al. 1980; Shimada & Nagashima 1979), in place.
-
-    Parameters
-    ----------
-    Y : ndarray (n, (k + 1) P)
-        Points 0..P-1, then copy j of point p at column (j + 1) P + p; the separations (neutral
-        directions projected out) are orthonormalised by modified Gram-Schmidt and each copy reset to
-        ``scale[p]`` along its new direction (along ``q0`` where a point's R has a zero or non-finite
-        diagonal).
-    P : int
-    neutral : ndarray (n, m)
-    scale : ndarray (P,)
-    q0 : ndarray (k, n, P)
-        The fall-back directions.
-    r : ndarray (k, P)
-        Receives |R_jj| of every point.
-    """
-    k, n = q0.shape[0], Y.shape[0]
-    V = np.empty((k, n))
-    w = np.empty(n)
-    rr = np.empty(k)
-    for p in range(P):
-        for j in range(k):
-            _separation(Y, p, j + 1, P, neutral, V[j], w)
-        _gram_schmidt_rows(V, rr)
-        ok = True
-        for j in range(k):
-            r[j, p] = rr[j]
-            if not (np.isfinite(rr[j]) and rr[j] > 0):
-                ok = False
-        for j in range(k):
-            for i in range(n):
-                qi = V[j, i] if ok else q0[j, i, p]
-                Y[i, (j + 1) * P + p] = Y[i, p] + scale[p] * qi
-
 
 TEMPLATE = '''"""Generated train kernel for the element families: $families.
 
@@ -204,8 +32,6 @@ from numba import njit, prange
 from herringbone.kernels.threads import num_threads as _num_threads
 from herringbone.kernels.kernel_util import FASTMATH as _FASTMATH
 from herringbone.kernels.kernel_util import cols as _cols
-from herringbone.kernels.train_template import renormalise_pairs as _renormalise_pairs
-from herringbone.kernels.train_template import renormalise_qr as _renormalise_qr
 from herringbone.model.elements.linear_kernel import accumulate as _lin_acc
 from herringbone.model.elements.linear_kernel import block_local as _lin_bl
 $imports
@@ -389,26 +215,6 @@ $unpack
             # the tuple of tuples is rebuilt inside the parallel loop: a parfor cannot take it as an argument
             _run_block(y, p0, nb, step0, n_steps, steps_per_period, psi0, record_every, out, rec0,
                        diverged_at, limit, glob, lin, $repack)
-
-
-@njit(cache=True)
-def rk4_lyapunov(y, P, step0, n_renorm, every, steps_per_period, diverged_at, limit, glob, lin, fams, neutral, scale,
-                 q0, growth):
-    """Lyapunov renormalisation loop: ``n_renorm`` times, ``every`` RK4 steps of all points of y, then a renormalisation.
-
-    y (n, (k + 1) P) holds P points and k displaced copies of each (copy j of point p at column (j + 1) P + p),
-    advanced in place by rk4_run from global step step0 (psi0 = 0, divergence as rk4_run: diverged_at ((k + 1) P,),
-    limit); after each interval the copies are renormalised by renormalise_pairs (q0.shape[0] == 0, k = 1; growth[m, 0]
-    receives the separations) or renormalise_qr (q0 (k, n, P) the fall-back directions; growth[m] receives |R_jj|),
-    with the neutral directions (n, m) and the reference separations scale (P,); growth (n_renorm, k, P)."""
-    empty = np.zeros((0, y.shape[0], y.shape[1]))
-    for m in range(n_renorm):
-        rk4_run(y, step0 + m * every, every, steps_per_period, 0.0, steps_per_period, empty, 0, diverged_at, limit,
-                glob, lin, fams)
-        if q0.shape[0] == 0:
-            _renormalise_pairs(y, P, neutral, scale, growth[m, 0])
-        else:
-            _renormalise_qr(y, P, neutral, scale, q0, growth[m])
 
 
 @njit(cache=True, fastmath=_FASTMATH, error_model="numpy")

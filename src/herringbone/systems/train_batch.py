@@ -89,39 +89,6 @@ class TrainBatch:
             self.kernel.rk4_run(y, int(step0), int(n_steps), int(steps_per_period), float(psi0), int(record_every),
                                 out, int(rec0), diverged_at, float(limit), self.glob, self.lin, self.fams)
 
-    def advance_renormalised(self, y, P, step0, n_renorm, every, steps_per_period, diverged_at, neutral, scale, q0,
-                             growth, limit: float = 1e9) -> None:
-        """``n_renorm`` times: ``every`` RK4 steps of all points, then the Lyapunov renormalisation, in one compiled call.
-
-        The batch holds P points and k displaced copies of each (this batch is the P-point batch
-        ``tiled(k + 1)``); the kernel's ``rk4_lyapunov`` advances them as :meth:`advance` does, from
-        global step ``step0`` (psi0 = 0), and after every interval renormalises the copies
-        (:func:`herringbone.kernels.train_template.renormalise_pairs` for k = 1,
-        :func:`~herringbone.kernels.train_template.renormalise_qr` otherwise).
-
-        Parameters
-        ----------
-        y : ndarray (n_state, (k + 1) P)
-            Points, then copy j of point p at column (j + 1) P + p; advanced in place.
-        P : int
-        step0, n_renorm, every, steps_per_period : int
-            Global step of the start, intervals, steps per interval (dividing ``steps_per_period``).
-        diverged_at : ndarray ((k + 1) P,) int64
-            As for :meth:`advance`.
-        neutral : ndarray (n_state, m)
-            Orthonormal neutral directions projected out of the separations (m may be 0).
-        scale : ndarray (P,)
-            Reference separation of every point.
-        q0 : ndarray (k, n_state, P)
-            Fall-back directions of the QR renormalisation; shape (0, n_state, P) for the two-trajectory one.
-        growth : ndarray (n_renorm, k, P)
-            Receives the separations (k = 1) or |R_jj| after every interval.
-        """
-        with threads_for(y.shape[1], every):
-            self.kernel.rk4_lyapunov(y, int(P), int(step0), int(n_renorm), int(every), int(steps_per_period),
-                                     diverged_at, float(limit), self.glob, self.lin, self.fams, neutral, scale, q0,
-                                     growth)
-
     def at_speed(self, omega, f_const=None) -> "TrainBatch":
         """The batch with other excitation frequencies (and mean loads), every other array shared.
 

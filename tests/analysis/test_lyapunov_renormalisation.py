@@ -1,12 +1,11 @@
-"""The Lyapunov measurement loop inside compiled code (the train's ``advance_renormalised``) against the
-Python loop it replaces.
+"""The Lyapunov measurement loop with the compiled renormalisation against the NumPy loop it replaced.
 
 Source of truth: a second implementation written in this test, in NumPy, of the two-trajectory method
 (Benettin et al. 1980) and of the QR method with modified Gram-Schmidt applied twice, exactly as
-``herringbone.analysis.lyapunov`` did them before the loop was compiled (one ``advance`` call per
-renormalisation interval from Python, NumPy sums over the state in index order, the neutral rigid
+``herringbone.analysis.lyapunov`` did them before the renormalisation was compiled (one ``advance``
+call per renormalisation interval, NumPy sums over the state in index order, the neutral rigid
 rotation projected out of every separation). No fast-math and the same operations in the same order,
-so the tolerance is zero: the compiled path must give the same bits. The published-value checks of
+so the tolerance is zero: the library must give the same bits. The published-value checks of
 the method (Lorenz, 0.9056; Sprott 2003) are in tests/analysis/test_lyapunov.py and
 test_lyapunov_spectrum.py; the gear model's Floquet check in test_lyapunov_floquet.py.
 """
@@ -105,21 +104,6 @@ def reference_spectrum(system, y0, k, spp, every, periods, transient, seed=0):
     return hist
 
 
-class WithoutCompiledLoop:
-    """A System that hides ``advance_renormalised``: the library's Python loop runs instead."""
-
-    def __init__(self, inner):
-        self._inner = inner
-
-    def __getattr__(self, name):
-        if name == "advance_renormalised":
-            raise AttributeError(name)
-        return getattr(self._inner, name)
-
-    def tiled(self, k):
-        return WithoutCompiledLoop(self._inner.tiled(k))
-
-
 @functools.lru_cache(maxsize=None)
 def _paper():
     from herringbone.config.run import load_run
@@ -130,16 +114,16 @@ def _paper():
     return spec, static_equilibrium(spec).state
 
 
-def test_train_compiled_loop_gives_the_numpy_loops_bits():
+def test_train_loop_gives_the_numpy_loops_bits():
     """Paper train (frozen cage, TE 0.2 um, omega_e = 1.4; rigid rotation projected out): two points (the
     second displaced from the equilibrium), 20 transient and 20 measured periods of 128 steps. The
-    compiled largest exponent and spectrum (k = 3, renormalised every 32 steps) equal the NumPy loops
-    bit for bit, and so does the library's Python loop; a point alone gives its bits in the batch."""
+    largest exponent and the spectrum (k = 3, renormalised every 32 steps) equal the NumPy loops bit for
+    bit; a point alone gives its bits in the batch; progress comes every 10 periods."""
     from herringbone.systems.train_batch import train_batch
 
     spec, eq = _paper()
     batch = train_batch([spec, spec])
-    assert hasattr(batch.tiled(2), "advance_renormalised") and batch.neutral_directions() is not None
+    assert batch.neutral_directions() is not None
     y0 = np.repeat(eq[:, None], 2, axis=1)
     y0[spec.n_dof + 3, 1] += 1e-3  # a velocity kick of the second point
     spp, N, T = 128, 20, 20
@@ -150,10 +134,7 @@ def test_train_compiled_loop_gives_the_numpy_loops_bits():
     assert np.all(np.isfinite(ref)) and one.success.all()
     np.testing.assert_array_equal(one.history, ref)
     np.testing.assert_allclose(one.per_period, ref.mean(axis=0), rtol=1e-13, atol=0)
-    assert calls[0] == (T, T + N) and calls[-1] == (T + N, T + N) and calls == sorted(calls)
-    py = largest_lyapunov(WithoutCompiledLoop(batch), y0, steps_per_period=spp, periods=N, transient_periods=T,
-                          n_blocks=4)
-    np.testing.assert_array_equal(py.history, ref)
+    assert calls == [(T, T + N), (T + 10, T + N), (T + N, T + N)]
     alone = largest_lyapunov(train_batch([spec]), y0[:, 1], steps_per_period=spp, periods=N, transient_periods=T,
                              n_blocks=4)
     np.testing.assert_array_equal(alone.history[:, 0], ref[:, 1])
@@ -163,14 +144,11 @@ def test_train_compiled_loop_gives_the_numpy_loops_bits():
     ref3 = reference_spectrum(batch, y0, 3, spp, 32, N, T)
     assert np.all(np.isfinite(ref3)) and sp.success.all()
     np.testing.assert_array_equal(sp.history, ref3)
-    py3 = lyapunov_spectrum(WithoutCompiledLoop(batch), y0, k=3, steps_per_period=spp, renorm_every=32, periods=N,
-                            transient_periods=T, n_blocks=4)
-    np.testing.assert_array_equal(py3.history, ref3)
 
 
-def test_train_compiled_loop_flags_a_diverging_point():
-    """A point started 1e10 away from the equilibrium leaves |y| <= 1e9 in its first period: the
-    compiled loop marks it unsuccessful (and only it), as the NumPy loop's divergence rule does."""
+def test_train_loop_flags_a_diverging_point():
+    """A point started with a speed of 1e10 leaves |y| <= 1e9 (the kernel's limit) in its first period:
+    it alone is marked unsuccessful, the other point's history stays finite."""
     from herringbone.systems.train_batch import train_batch
 
     spec, eq = _paper()
@@ -183,10 +161,10 @@ def test_train_compiled_loop_flags_a_diverging_point():
 
 
 @pytest.mark.parametrize("every", [50, 10])
-def test_ode_system_python_loop_gives_the_numpy_loops_bits(every):
-    """Lorenz (sigma 10, rho 28, beta 8/3; an ODESystem, which has no compiled loop: the Python loop with
-    the compiled renormalisation): three points, 10 + 40 periods of 50 steps, the largest exponent and
-    the 3-exponent spectrum renormalised every ``every`` steps equal the NumPy loops bit for bit."""
+def test_ode_system_loop_gives_the_numpy_loops_bits(every):
+    """Lorenz (sigma 10, rho 28, beta 8/3; an ODESystem, no neutral directions): three points, 10 + 40
+    periods of 50 steps, the largest exponent and the 3-exponent spectrum renormalised every ``every``
+    steps equal the NumPy loops bit for bit."""
     s = ODESystem(lorenz, params=np.tile([[10.0], [28.0], [8.0 / 3.0]], (1, 3)), period=0.5,
                   state_names=("x", "y", "z"))
     y0 = np.array([[1.0, -3.0, 0.5], [1.0, 2.0, 0.1], [20.0, 25.0, 30.0]])

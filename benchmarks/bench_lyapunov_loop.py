@@ -1,22 +1,21 @@
-"""Benchmark: the largest Lyapunov exponent of the gear model with the measurement loop compiled, against the
-per-period loop from Python, in one run (issue 13).
+"""Benchmark: the largest Lyapunov exponent of the gear model with the compiled renormalisation, against the
+NumPy loop it replaced, in one run (issue 13).
 
 The paper configuration (``--config``; by default with a frozen cage and TE amplitude 0.2 um, as in
 the reproduction study) at ``--frequency``, ``--points`` P identical points from the state reached
 after ``--transient`` periods from the static equilibrium, ``largest_lyapunov`` over ``--periods``
 periods of ``--steps-per-period`` steps (transient_periods = 0, so only the measurement loop is
-timed). Three paths, interleaved ``--repeats`` times (best of each):
+timed). Two paths, interleaved ``--repeats`` times (best of each), both one kernel call per period:
 
-(a) the loop as it was before issue 13: one kernel call per period from Python, the renormalisation
-    in NumPy (the second method of tests/analysis/test_lyapunov_compiled.py, imported from there);
-(b) the library's loop for a System without a compiled loop (``largest_lyapunov`` on the batch with
-    ``advance_renormalised`` hidden): one kernel call per period, the compiled renormalisation;
-(c) ``largest_lyapunov`` on the TrainBatch: the whole loop in compiled calls (``rk4_lyapunov``).
+(a) the loop as it was before issue 13, the renormalisation in NumPy (the second method of
+    tests/analysis/test_lyapunov_renormalisation.py, imported from there);
+(b) ``largest_lyapunov``: the renormalisation compiled.
 
-Printed: machine, load, inputs, the wall and process CPU times of each path (best of the repeats; the
-CPU time is the steadier on a shared machine with one numba thread), the ratios (a)/(c), (b)/(c) of
-both, whether the three give the same bits, and the exponent per period. Run from the repository root:
-``NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/bench_lyapunov_compiled.py``.
+Baseline (i): the kernel calls alone (the two trajectories of every point advanced period by period,
+nothing else). Printed: machine, load, inputs, the wall and process CPU times of each (best of the
+repeats; the CPU time is the steadier on a shared machine with one numba thread), the ratios (a)/(b)
+and (b)/(i), whether (a) and (b) give the same bits, and the exponent per period. Run from the
+repository root: ``NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/bench_lyapunov_loop.py``.
 """
 
 from __future__ import annotations
@@ -53,7 +52,7 @@ def main() -> None:
     from herringbone.integrate.fixed_step import run_chunked
     from herringbone.systems.train_batch import train_batch
     from herringbone.systems.train_statics import static_equilibrium
-    from tests.analysis.test_lyapunov_compiled import WithoutCompiledLoop, reference_largest
+    from tests.analysis.test_lyapunov_renormalisation import reference_largest
 
     info = {"machine": machine(), "load_before": os.getloadavg(), "inputs": vars(args), "cases": []}
     print("machine:", json.dumps(info["machine"]))
@@ -67,16 +66,25 @@ def main() -> None:
     y = np.ascontiguousarray(static_equilibrium(spec).state[:, None])
     run_chunked(train_batch([spec]), y, steps_per_period=spp, transient_periods=args.transient, recorded_periods=0,
                 record_every=spp)
-    print(f"{'P':>4} {'(a) NumPy loop':>16} {'(b) Python loop':>16} {'(c) compiled':>16} {'(a)/(c)':>11} "
-          f"{'(b)/(c)':>11}  same bits  per period")
-    print(f"{'':>4} {'wall / CPU s':>16} {'wall / CPU s':>16} {'wall / CPU s':>16} {'wall / CPU':>11} {'wall / CPU':>11}")
+    print(f"{'P':>4} {'(a) NumPy loop':>16} {'(b) library':>16} {'(i) kernel alone':>17} {'(a)/(b)':>11} "
+          f"{'(b)/(i)':>11}  same bits  per period")
+    unit = "wall / CPU"
+    print(f"{'':>4} {unit + ' s':>16} {unit + ' s':>16} {unit + ' s':>17} {unit:>11} {unit:>11}")
     for P in args.points:
         batch = train_batch([spec] * P)
+        ens = batch.tiled(2)
         y0 = np.ascontiguousarray(np.repeat(y, P, axis=1))
-        kw = dict(steps_per_period=spp, periods=N)
+        empty = np.zeros((0, batch.n_state, 2 * P))
+
+        def kernel_alone():
+            Y = np.ascontiguousarray(np.repeat(y, 2 * P, axis=1))
+            div = np.full(2 * P, -1, dtype=np.int64)
+            for m in range(N):
+                ens.advance(Y, m * spp, spp, spp, empty, 0, spp, div)
+
         paths = {"a": lambda: reference_largest(batch, y0, spp, N, 0),
-                 "b": lambda: largest_lyapunov(WithoutCompiledLoop(batch), y0, **kw).history,
-                 "c": lambda: largest_lyapunov(batch, y0, **kw).history}
+                 "b": lambda: largest_lyapunov(batch, y0, steps_per_period=spp, periods=N).history,
+                 "i": kernel_alone}
         for f in paths.values():  # warm-up: kernel load, first compilation of the renormalisation
             f()
         wall, cpu, hist = {}, {}, {}
@@ -85,15 +93,15 @@ def main() -> None:
                 hist[name], w, c = timed(f)
                 wall[name] = min(wall.get(name, np.inf), w)
                 cpu[name] = min(cpu.get(name, np.inf), c)
-        same = all(np.array_equal(hist[name], hist["c"]) for name in "ab")
-        per = float(hist["c"][:, 0].mean())
+        same = bool(np.array_equal(hist["a"], hist["b"]))
+        per = float(hist["b"][:, 0].mean())
         case = {"points": P, "wall_s": wall, "cpu_s": cpu, "same_bits": same, "per_period": per,
-                "a_over_c_wall": wall["a"] / wall["c"], "b_over_c_wall": wall["b"] / wall["c"],
-                "a_over_c_cpu": cpu["a"] / cpu["c"], "b_over_c_cpu": cpu["b"] / cpu["c"]}
+                "a_over_b_wall": wall["a"] / wall["b"], "b_over_i_wall": wall["b"] / wall["i"],
+                "a_over_b_cpu": cpu["a"] / cpu["b"], "b_over_i_cpu": cpu["b"] / cpu["i"]}
         info["cases"].append(case)
-        cells = " ".join(f"{wall[n]:>7.3f} / {cpu[n]:<6.3f}" for n in "abc")
-        print(f"{P:>4} {cells} {case['a_over_c_wall']:>5.2f} / {case['a_over_c_cpu']:<4.2f} "
-              f"{case['b_over_c_wall']:>5.2f} / {case['b_over_c_cpu']:<4.2f}  {str(same):>9}  {per:.5f}")
+        cells = " ".join(f"{wall[n]:>7.3f} / {cpu[n]:<6.3f}" for n in "ab") + f" {wall['i']:>8.3f} / {cpu['i']:<6.3f}"
+        print(f"{P:>4} {cells} {case['a_over_b_wall']:>5.2f} / {case['a_over_b_cpu']:<4.2f} "
+              f"{case['b_over_i_wall']:>5.2f} / {case['b_over_i_cpu']:<4.2f}  {str(same):>9}  {per:.5f}")
     info["load_after"] = os.getloadavg()
     print("load average after:", info["load_after"])
     if args.json:
