@@ -160,6 +160,44 @@ def test_the_rate_of_a_finished_run_is_remembered():
     assert step_rate("single") == 2.5e6 and step_rate("batch") == before
 
 
+def test_an_implausible_rate_is_neither_remembered_nor_trusted_from_an_old_file():
+    """A cold first run that compiled for minutes was once remembered as 3.2e4 point-steps/s for batches
+    (seen on this machine: the next study estimated 4.7 h for 3 min of work). Below 5 % of the default rate
+    a rate is not recorded, and such a value in an existing file is ignored."""
+    import json
+
+    from herringbone.integrate.budget import DEFAULT_RATES, _rate_file, record_rate, step_rate
+
+    record_rate("batch", 10_000_000, 300.0)  # 3.3e4 point-steps/s, 1.7 % of the 2e6 default: not recorded
+    assert step_rate("batch") == DEFAULT_RATES["batch"]
+    _rate_file().parent.mkdir(parents=True, exist_ok=True)
+    _rate_file().write_text(json.dumps({"batch": 31947.4, "single": 2.5e6}))
+    assert step_rate("batch") == DEFAULT_RATES["batch"] and step_rate("single") == 2.5e6
+
+
+def test_run_clock_leaves_numba_compilation_out():
+    """A block that compiles a new function (its source unique to this run, so never cached) and then sleeps
+    0.3 s: the clock's seconds are the sleep (time.sleep's own accuracy, a few ms), its compile time the
+    first call's duration measured separately around the call (which includes the compilation)."""
+    import time
+
+    import numba
+
+    from herringbone.integrate.budget import RunClock
+
+    scope = {}
+    exec(f"def f(x):\n    return x * {time.time_ns()} + 1.0", scope)  # a new function: compiled, not cached
+    g = numba.njit(scope["f"])
+    with RunClock() as clock:
+        t0 = time.perf_counter()
+        g(1.0)
+        first = time.perf_counter() - t0
+        time.sleep(0.3)
+    assert clock.compile > 0.02 and clock.compile <= first + 1e-3
+    assert clock.seconds == pytest.approx(0.3 + (first - clock.compile), abs=0.02)
+    assert clock.wall == pytest.approx(clock.seconds + clock.compile, rel=1e-12)
+
+
 # ------------------------------------------------------------------ netCDF: compressed, round trip
 def test_result_nc_is_compressed_and_reads_back_equal(tmp_path):
     from herringbone.config import load_config

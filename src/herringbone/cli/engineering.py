@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -242,7 +241,7 @@ def speed_sweep(
 
     After Ctrl-C, OUTPUT/speed_sweep.nc holds the speeds finished (variable 'computed'); exit code 130.
     """
-    from ..integrate.budget import bifurcation_size, record_rate
+    from ..integrate.budget import RunClock, bifurcation_size, record_rate
     from ..results.speed_sweep import SPEED, speed_sweep as run
     from ..results.parameters import configs_for
 
@@ -286,15 +285,14 @@ def speed_sweep(
     size.check()
     _output_dir(output)
     _announce(size)
-    t0 = time.perf_counter()
-    with _progress_bar("speed sweep") as bar:
+    with RunClock() as clock, _progress_bar("speed sweep") as bar:
         task = bar.add_task("sweep", total=None)
         res = run(config, (a, b), points, directions=directions, transient_periods=transient,
                   recorded_periods=recorded, lanes=lanes, accuracy=accuracy, application_factor=k_a,
                   progress=lambda done, total: bar.update(task, completed=done, total=total))
     attrs = res.dataset.attrs
     if not attrs["interrupted"]:
-        record_rate("batch", size.work, time.perf_counter() - t0)
+        record_rate("batch", size.work, clock.seconds)
     res.to_netcdf(output / "speed_sweep.nc")
     _save(res.plot_dynamic_factor(), output / "dynamic_factor")
     _save(res.plot_transmission_error(), output / "transmission_error")

@@ -47,7 +47,7 @@ def simulate(
     if run_up is not None or speed_profile is not None or any(x is not None for x in (duration, sweep, window_periods)):
         return _run_up(config_path, output, overrides, transient, periods, method, run_up, duration, speed_profile,
                        sweep, window_periods)
-    from ..integrate.budget import record_rate, simulation_size
+    from ..integrate.budget import RunClock, record_rate, simulation_size
     from ..results.simulation import simulate as run
 
     if method is not None and method not in ("rk4", "dop853"):
@@ -68,13 +68,12 @@ def simulate(
     if (method or ic.method) == "rk4":
         _check_steps(config)
     _announce(size)
-    t0 = time.perf_counter()
-    with _progress_bar("simulate", "periods") as bar:
+    with RunClock() as clock, _progress_bar("simulate", "periods") as bar:
         task = bar.add_task("simulate", total=None)
         result = run(config, method=method, transient_periods=transient, recorded_periods=periods,
                      progress=lambda done, total: bar.update(task, completed=done, total=total))
     if not result.interrupted:
-        record_rate(size.kind, size.work, time.perf_counter() - t0)
+        record_rate(size.kind, size.work, clock.seconds)
     path = result.to_netcdf(output / "result.nc")
     ds = result.dataset
     n = ds.sizes["time"]

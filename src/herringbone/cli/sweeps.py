@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Annotated
 
@@ -47,7 +46,7 @@ def bifurcation(
     """
     import numpy as np
 
-    from ..integrate.budget import bifurcation_size, record_rate
+    from ..integrate.budget import RunClock, bifurcation_size, record_rate
     from ..results.bifurcation import bifurcation as run
     from ..results.parameters import configs_for
 
@@ -77,8 +76,7 @@ def bifurcation(
     for v, cfg in zip((a, b), ends):
         _check_steps(cfg, f" (at --param {param} = {v:g})")
     _announce(size)
-    t0 = time.perf_counter()
-    with _progress_bar(f"bifurcation {param}", "periods") as bar:
+    with RunClock() as clock, _progress_bar(f"bifurcation {param}", "periods") as bar:
         task = bar.add_task("sweep", total=None)
         res = run(config, param, values, directions=directions,
                   transient_periods=transient, recorded_periods=recorded, lanes=lanes, early_end=early_end,
@@ -86,7 +84,7 @@ def bifurcation(
                   progress=lambda done, total: bar.update(task, completed=done, total=total))
     attrs = res.dataset.attrs
     if not attrs["interrupted"]:
-        record_rate("batch", size.work, time.perf_counter() - t0)
+        record_rate("batch", size.work, clock.seconds)
     res.to_netcdf(output / "bifurcation.nc")
     for helix in res.helices:
         _save(res.plot_diagram(helix=helix), output / f"bifurcation_{helix}")

@@ -20,11 +20,12 @@ from __future__ import annotations
 import json
 import logging
 import os
+import time
 from dataclasses import dataclass
 
 from ..errors import RunTooLarge
 
-__all__ = ["RunSize", "Plan", "DEFAULT_RATES", "step_rate", "record_rate", "available_memory", "check_memory",
+__all__ = ["RunSize", "Plan", "DEFAULT_RATES", "step_rate", "record_rate", "RunClock", "available_memory", "check_memory",
            "format_bytes", "format_seconds", "simulation_size", "response_size", "bifurcation_size", "map_size"]
 
 log = logging.getLogger(__name__)
@@ -194,10 +195,19 @@ def _rate_file():
     return state_dir() / "step_rate.json"
 
 
+#: A remembered rate below this fraction of the default is taken as a mismeasurement (a run whose time
+#: was mostly compilation or other set-up, recorded before :class:`RunClock` left compilation out) and ignored.
+PLAUSIBLE_FRACTION = 0.05
+
+
+def _plausible(kind: str, rate: float) -> bool:
+    return rate >= PLAUSIBLE_FRACTION * DEFAULT_RATES.get(kind, DEFAULT_RATES["single"])
+
+
 def _measured_rates() -> dict:
     try:
         data = json.loads(_rate_file().read_text())
-        return {k: float(v) for k, v in data.items() if float(v) > 0}
+        return {k: float(v) for k, v in data.items() if float(v) > 0 and _plausible(k, float(v))}
     except (OSError, ValueError, TypeError, AttributeError):
         return {}
 
@@ -228,11 +238,44 @@ def _rate_source(kind: str) -> str:
 MIN_RECORDED_WORK = 5_000_000
 
 
+class RunClock:
+    """Wall time of a ``with`` block less the time numba spent compiling in it [s] (``seconds``).
+
+    The first run of a kernel (or of a new family set) compiles it for up to a minute or two; counted
+    in, it would make the remembered rate, and every later estimate on the machine, wrong by orders
+    of magnitude. Compilation is timed by numba's ``numba:compile`` events (the outermost of nested
+    compilations).
+    """
+
+    def __enter__(self) -> RunClock:
+        from numba.core import event
+
+        self._listener = event.TimingListener()
+        event.register("numba:compile", self._listener)
+        self._t0 = time.perf_counter()
+        self.wall = self.compile = 0.0
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        from numba.core import event
+
+        self.wall = time.perf_counter() - self._t0
+        event.unregister("numba:compile", self._listener)
+        self.compile = self._listener.duration if self._listener.done else 0.0
+        return False
+
+    @property
+    def seconds(self) -> float:
+        """Wall time without compilation [s]."""
+        return max(self.wall - self.compile, 0.0)
+
+
 def record_rate(kind: str, point_steps: int, seconds: float) -> None:
     """Remember the rate a finished run achieved, for the next estimate. Runs shorter than 2 s, or of fewer
     than :data:`MIN_RECORDED_WORK` point-steps (about a second of integration), are ignored: their time is mostly set-up (compiling, the static
-    equilibrium), and one such run would make every later estimate wrong by orders of magnitude."""
-    if seconds < 2.0 or point_steps < MIN_RECORDED_WORK:
+    equilibrium), and one such run would make every later estimate wrong by orders of magnitude; so is a rate
+    below :data:`PLAUSIBLE_FRACTION` of the default. Give ``seconds`` without compilation (:class:`RunClock`)."""
+    if seconds < 2.0 or point_steps < MIN_RECORDED_WORK or not _plausible(kind, point_steps / seconds):
         return
     rates = _measured_rates()
     rates[kind] = point_steps / seconds
