@@ -116,19 +116,26 @@ _WARNED: set[str] = set()
 
 
 def _warn_specific_load(spec, flat: bool) -> None:
-    """Log, once per message and process, where a mesh's specific load lies outside ISO 6336-1 method B's range
-    (every command that builds the train shows it; geometry warnings are logged where they arise)."""
+    """Log, once per train and process, where a mesh's specific load lies outside ISO 6336-1 method B's range
+    (every command that builds the train shows it; geometry warnings are logged where they arise). A study
+    that varies the load builds the train at many loads: the later values go to the debug log, not the console."""
     import logging
 
     from ..model.stiffness_report import model_warnings
 
     from .flat import flat_message
 
+    log = logging.getLogger("herringbone.model.iso6336")
     for w in model_warnings(spec):
+        if w.quantity != "specific_load":
+            continue
         text = flat_message(str(w)) if flat else str(w)
-        if w.quantity == "specific_load" and text not in _WARNED:
-            _WARNED.add(text)
-            logging.getLogger("herringbone.model.iso6336").warning("train '%s': %s", spec.name, text)
+        first = spec.name not in _WARNED
+        _WARNED.add(spec.name)
+        if first:
+            log.warning("train '%s': %s (shown once per train)", spec.name, text)
+        else:
+            log.debug("train '%s': %s", spec.name, text)
 
 
 def as_run_config(config) -> RunConfig:
