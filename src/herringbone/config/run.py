@@ -147,7 +147,9 @@ def as_run_config(config) -> RunConfig:
 
 def is_train_data(data: dict) -> bool:
     """A train file has an array of ``[[shafts]]`` tables (the flat format has ``[shafts.pinion]``) and ``[[meshes]]``
-    or bearing tables."""
+    or bearing tables, or an array of ``[[planetary]]`` stages."""
+    if isinstance(data.get("planetary"), list):
+        return True
     return isinstance(data.get("shafts"), list) and all(isinstance(x, dict) for x in data["shafts"])
 
 

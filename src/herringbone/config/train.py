@@ -11,6 +11,9 @@ A train is a list of elements in named tables; names, not indices, connect them:
 * ``[[springs]]`` (linear spring-dampers between two stations or a station and ``"ground"``),
   ``[[couplings]]`` (torsional and lateral springs joining two shafts);
 * ``[[ball_bearings]]``, ``[[roller_bearings]]`` and ``[[journal_bearings]]`` on stations;
+* ``[[planetary]]``: a planetary stage (:class:`~herringbone.config.planetary.PlanetarySpec`, docs/planetary.md)
+  whose bodies ``<stage>.sun``, ``.ring``, ``.carrier``, ``.p1`` ... are stations of their own (x, y, theta
+  in the carrier frame); for now a stage is the whole train (no shafts beside it);
 * ``[load]`` (input torque on named stations, balancing output torque, fluctuation),
   ``[excitation]``, ``[scaling]``, ``[material]``, and train-wide ``gravity_m_s2``,
   ``structural_damping_ratio``, ``cage``.
@@ -31,6 +34,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
 
 from ..errors import ConfigError
+from .planetary import PlanetarySpec
 from .schema import IntegrationConfig
 
 __all__ = [
@@ -42,7 +46,7 @@ __all__ = [
 
 PRESET_DIR = Path(__file__).with_name("presets")
 #: Built-in train presets (files in ``config/presets``).
-PRESETS = ("paper", "floating-pinion", "single-helical", "two-stage")
+PRESETS = ("paper", "floating-pinion", "single-helical", "two-stage", "planetary-spur")
 GROUND = "ground"
 
 
@@ -359,7 +363,8 @@ class TrainConfig(_Spec):
 
     name: str = "train"
     description: str = ""
-    shafts: list[ShaftSpec] = Field(min_length=1)
+    shafts: list[ShaftSpec] = Field(default_factory=list, description="at least one, unless the train is a "
+                                                                       "planetary stage")
     gears: list[GearSpec] = Field(default_factory=list)
     meshes: list[MeshSpec] = Field(default_factory=list)
     springs: list[SpringSpec] = Field(default_factory=list)
@@ -367,6 +372,8 @@ class TrainConfig(_Spec):
     ball_bearings: list[BallBearingSpec] = Field(default_factory=list)
     roller_bearings: list[RollerBearingSpec] = Field(default_factory=list)
     journal_bearings: list[JournalBearingSpec] = Field(default_factory=list)
+    planetary: list[PlanetarySpec] = Field(default_factory=list, max_length=1,
+                                           description="a planetary stage (one; docs/planetary.md)")
     load: TrainLoad | None = None
     excitation: TrainExcitation = Field(default_factory=TrainExcitation)
     scaling: TrainScaling = Field(default_factory=TrainScaling)
@@ -380,10 +387,16 @@ class TrainConfig(_Spec):
 
     # ------------------------------------------------------------------ lookups
     def station_shaft(self) -> dict[str, str]:
-        """Station name -> shaft name."""
-        return {st.name: sh.name for sh in self.shafts for st in sh.stations}
+        """Station name -> shaft name (a body of a planetary stage is a station and its own shaft)."""
+        out = {st.name: sh.name for sh in self.shafts for st in sh.stations}
+        out.update({b: b for p in self.planetary for b in p.stations()})
+        return out
 
     def station(self, name: str) -> StationSpec:
+        for p in self.planetary:
+            dirs = p.stations().get(name)
+            if dirs is not None:
+                return StationSpec(name=name, dofs="".join("t" if d == "theta" else d for d in dirs))
         return next(st for sh in self.shafts for st in sh.stations if st.name == name)
 
     def gear(self, name: str) -> GearSpec:
@@ -393,9 +406,16 @@ class TrainConfig(_Spec):
     @model_validator(mode="after")
     def _holds_together(self):
         problems: list[str] = []
+        if not self.shafts and not self.planetary:
+            problems.append("shafts: a train needs at least one [[shafts]] table (or a [[planetary]] stage)")
+        if self.shafts and self.planetary:
+            problems.append(f"planetary.{self.planetary[0].name}: a planetary stage beside shafts is not supported "
+                            f"yet (shafts: {', '.join(sh.name for sh in self.shafts)}); give the stage alone")
         self._check_names(problems)
         if not problems:
             self._check_references(problems)
+        if not problems:
+            self._check_planetary(problems)
         if not problems:
             self._check_meshes(problems)
         if not problems:
@@ -416,6 +436,10 @@ class TrainConfig(_Spec):
                             ("roller bearing", self.roller_bearings), ("journal bearing", self.journal_bearings)):
             for it in items:
                 yield kind, it.name
+        for p in self.planetary:
+            yield "planetary stage", p.name
+            for b in (*p.central_members.values(), *p.planet_names):
+                yield "planetary body", b
 
     def _check_names(self, problems: list[str]) -> None:
         seen: dict[str, str] = {}
@@ -472,7 +496,8 @@ class TrainConfig(_Spec):
                     problems.append(f"load: station '{st}' has no rotation DOF for a torque")
         if self.scaling.reference_mesh is not None and self.scaling.reference_mesh not in {m.name for m in self.meshes}:
             problems.append(f"scaling.reference_mesh = '{self.scaling.reference_mesh}' is not a mesh")
-        if not self.meshes and (self.scaling.stiffness_N_per_m is None or self.scaling.mass_kg is None):
+        if not self.meshes and not self.planetary and (self.scaling.stiffness_N_per_m is None
+                                                       or self.scaling.mass_kg is None):
             problems.append("a train without meshes needs scaling.stiffness_N_per_m and scaling.mass_kg")
 
     def _check_meshes(self, problems: list[str]) -> None:
@@ -496,11 +521,53 @@ class TrainConfig(_Spec):
                                         "(one mesh per gear; give the idler two gears)")
                     used[g] = m.name
 
+    def _check_planetary(self, problems: list[str]) -> None:
+        """The load of a planetary stage: input and output on two different central members, the third held."""
+        if not self.planetary:
+            return
+        p = self.planetary[0]
+        if self.load is None:
+            problems.append(f"planetary.{p.name}: a train with a planetary stage needs a [load] section (input and "
+                            f"output members among {', '.join(p.central_members.values())})")
+            return
+        central = {v: k for k, v in p.central_members.items()}
+        others = [b.name for b in (*self.ball_bearings, *self.roller_bearings, *self.journal_bearings)]
+        if others:
+            problems.append(f"planetary.{p.name}: rolling and journal bearings on a planetary stage's bodies are not "
+                            f"supported yet (bearings: {', '.join(others)}); the planet bearings are "
+                            "planets.bearing_N_per_m and the supports sun/ring/carrier.support")
+        ends = []
+        for side in ("input_stations", "output_stations"):
+            st = getattr(self.load, side)
+            if len(st) != 1 or st[0] not in central:
+                problems.append(f"load.{side} = {st}: name one central member of planetary stage '{p.name}' "
+                                f"({', '.join(p.central_members.values())})")
+            else:
+                ends.append(central[st[0]])
+        if len(ends) == 2:
+            if ends[0] == ends[1]:
+                problems.append(f"load: input and output are both '{self.load.input_stations[0]}'")
+                return
+            held = next(m for m in central.values() if m not in ends)
+            if p.member(held).support.torsional_Nm_per_rad == "free":
+                problems.append(f"planetary.{p.name}.{held}.support.torsional_Nm_per_rad = 'free': the member that is "
+                                "neither input nor output must be held (a torsional stiffness or 'grounded'), else "
+                                "the stage has two free rotations")
+
     def shaft_graph(self) -> dict[str, list[tuple[str, str]]]:
-        """Shaft -> [(neighbour shaft, joining element name)] over meshes and couplings."""
+        """Shaft -> [(neighbour shaft, joining element name)] over meshes, couplings and planetary stages."""
         shaft_of = self.station_shaft()
         gshaft = {g.name: shaft_of[g.station] for g in self.gears}
         graph: dict[str, list[tuple[str, str]]] = {sh.name: [] for sh in self.shafts}
+        for p in self.planetary:
+            bodies = p.stations()
+            graph.update({b: [] for b in bodies})
+            for pl in p.planet_names:
+                for m in ("sun", "ring", "carrier"):
+                    c = p.central_members[m]
+                    if c in bodies:
+                        graph[c].append((pl, f"{c}-{pl.rsplit('.', 1)[1]}"))
+                        graph[pl].append((c, f"{c}-{pl.rsplit('.', 1)[1]}"))
         for m in self.meshes:
             a, b = gshaft[m.driver[0]], gshaft[m.driven[0]]
             graph[a].append((b, m.name))
@@ -516,6 +583,8 @@ class TrainConfig(_Spec):
             if self.meshes:
                 problems.append("a train with meshes needs a [load] section (input and output stations)")
             return
+        if self.planetary:
+            return  # _check_planetary: one central member each, joined through the planets
         shaft_of = self.station_shaft()
         graph = self.shaft_graph()
         for side in ("input_stations", "output_stations"):

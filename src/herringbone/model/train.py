@@ -376,7 +376,7 @@ def _check_restrained(spec: DynamicsSpec) -> DynamicsSpec:
     n = spec.n_dof
     Kc = spec.linear._assemble((np.asarray(spec.linear.k) != 0.0).astype(float), n)
     for name, blk in spec.families.items():
-        if name == helical_mesh.FAMILY:
+        if name in (helical_mesh.FAMILY, "planet_mesh"):  # line elements: G^T G
             for e in range(len(blk)):
                 d, g = blk.dof[e], blk.per_point["g"][e]
                 Kc[np.ix_(d, d)] += np.outer(g, g)
@@ -451,6 +451,10 @@ def build_train(cfg: TrainConfig) -> DynamicsSpec:
         A physically inconsistent element (gear geometry, bearing geometry ...) or a train in which
         some shaft direction is restrained by nothing; the message names the elements.
     """
+    if cfg.planetary:  # a train that is one planetary stage (docs/planetary.md)
+        from .planetary.train_stage import build_planetary_stage
+
+        return _check_restrained(build_planetary_stage(cfg))
     meshes = {m.name: _mesh_record(cfg, m) for m in cfg.meshes}
     radii = _gear_radii(cfg, meshes)
     gear_j = _gear_inertia(cfg, radii)

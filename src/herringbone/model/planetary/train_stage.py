@@ -1,0 +1,217 @@
+"""A train that is one planetary stage: its topology, line elements, supports, loads and scales.
+
+:func:`build_planetary_stage` turns the ``[[planetary]]`` section of a
+:class:`~herringbone.config.train.TrainConfig` (:class:`~herringbone.config.planetary.PlanetarySpec`)
+into a :class:`~herringbone.model.spec.DynamicsSpec` made of elements: the bodies are nodes of the
+topology (sun, ring, carrier and planets with x, y, theta in the carrier frame; a grounded support
+removes its DOFs; each body scales its rotation by its radius, so theta_bar = u / L with Lin and
+Parker's u = r theta), the meshes and planet bearings are the line elements of
+:mod:`herringbone.model.elements.planet_mesh`, the finite supports and the train's springs are the
+linear element table. Its linear part at the mean stiffness is Lin and Parker's model of
+:mod:`herringbone.model.planetary.matrices` (the tests compare the two).
+
+Kinematics (fixed frame, counter-clockwise positive, per unit input speed) from Willis' equation
+Z_s (w_s - w_c) = -Z_r (w_r - w_c) with the member that is neither input nor output held (w = 0);
+the mesh frequency is Z_s |w_s - w_c| per unit input speed. The output torque balances the input
+torque on the stage's free rotation phi (if it has one: the held member on a spring or grounded and
+the other two free), T_out = -T_in theta_in / theta_out of phi, so that a static equilibrium exists
+even where the radii are not those the tooth numbers give (Lin and Parker's benchmark radii are not:
+its free rotation has theta_s / theta_c = r_c (cos alpha_s + cos alpha_r) / r_s = 4.15, its tooth
+numbers 1 + Z_r / Z_s); without a free rotation, T_out = -T_in w_in / w_out of Willis' speeds
+(:func:`herringbone.model.elements.loads.torque_vectors`).
+The equations of motion are those of a stationary carrier frame (Lin and Parker's Omega_c = 0: no
+gyroscopic or centripetal terms) and have no gravity on the stage's bodies (gravity turns in the
+carrier frame); the mesh excitation runs at the mesh frequency of the configured speed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...config.planetary import CENTRAL, PlanetarySpec
+from ...config.train import TrainConfig
+from ...errors import ConfigError
+from ..elements import planet_mesh
+from ..elements.linear import LinearElement, linear_table
+from ..elements.loads import torque_vectors
+from ..elements.planet_mesh import LineElement
+from ..mesh_stiffness import RectangularMeshStiffness
+from ..spec import DynamicsSpec, Scales
+from ..topology import Node, Topology
+from .phasing import mesh_phases
+
+__all__ = ["build_planetary_stage", "stage_speeds", "stage_topology", "line_elements", "stage_wave"]
+
+
+def stage_speeds(p: PlanetarySpec, input_member: str, output_member: str) -> dict[str, float]:
+    """Speed of sun, ring and carrier (fixed frame, counter-clockwise) per unit input speed, the third member held."""
+    z = p.teeth
+    held = next(m for m in CENTRAL if m not in (input_member, output_member))
+    order = {"sun": 0, "ring": 1, "carrier": 2}
+    a = np.zeros((3, 3))
+    a[0] = (z.sun, z.ring, -(z.sun + z.ring))           # Willis
+    a[1, order[held]] = 1.0
+    a[2, order[input_member]] = 1.0
+    w = np.linalg.solve(a, np.array([0.0, 0.0, 1.0]))
+    return {m: float(w[order[m]]) for m in CENTRAL}
+
+
+def stage_topology(p: PlanetarySpec) -> Topology:
+    """Nodes of the stage's bodies (each its own 'shaft', scale radius its u = r theta radius)."""
+    nodes, radius = [], {}
+    for m in CENTRAL:
+        body, name = p.member(m), p.central_members[m]
+        dirs = p.member_directions(m)
+        if dirs:
+            nodes.append(Node(name, name, dirs, body.mass_kg, body.inertia_kg_m2))
+            radius[name] = body.base_radius_m
+    for name in p.planet_names:
+        nodes.append(Node(name, name, ("x", "y", "theta"), p.planets.mass_kg, p.planets.inertia_kg_m2))
+        radius[name] = p.planets.base_radius_m
+    return Topology(tuple(nodes), radius)
+
+
+def stage_wave(p: PlanetarySpec, which: str, phase: float) -> RectangularMeshStiffness:
+    """The rectangular stiffness wave [N/m] of a ``"sun_planet"`` or ``"ring_planet"`` mesh at ``phase`` (mesh periods).
+
+    Mean k of ``meshes``, step k_double - k_single = v k (v = ``stiffness_variation``), contact ratio eps:
+    k_single = k (1 - v (eps - floor(eps))), so that the mean k_single + (k_double - k_single)(eps - floor(eps)) = k.
+    """
+    k = getattr(p.meshes, f"{which}_N_per_m")
+    eps = getattr(p, f"{which}_contact_ratio")
+    e = eps - math.floor(eps)
+    k_s = k * (1.0 - p.stiffness_variation * e)
+    return RectangularMeshStiffness(k_single=k_s, k_double=k_s + p.stiffness_variation * k, eps_alpha=eps,
+                                    phase=float(phase))
+
+
+def _equivalent_mass(p: PlanetarySpec, member: str) -> float:
+    return p.member(member).equivalent_mass_kg
+
+
+def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: float) -> list[LineElement]:
+    """The sun-planet and ring-planet meshes and the planet bearings (radial, tangential) of every planet, SI."""
+    a_s = math.radians(p.meshes.sun_pressure_angle_deg)
+    a_r = math.radians(p.meshes.ring_pressure_angle_deg)
+    ph = mesh_phases(p)
+    ring_phase = ph.ring_relative_to_sun1()
+    sun, ring, car = (p.central_members[m] for m in ("sun", "ring", "carrier"))
+    r = {m: p.member(m).base_radius_m for m in CENTRAL}
+    rp, mp = p.planets.base_radius_m, p.planets.equivalent_mass_kg
+    zeta_b = structural_damping_ratio if p.bearing_damping_ratio is None else p.bearing_damping_ratio
+    c_b = 2.0 * zeta_b * math.sqrt(p.planets.bearing_N_per_m * min(p.planets.mass_kg, p.carrier.mass_kg))
+    out = []
+
+    def terms(*items):
+        return tuple((n, d, c) for n, d, c in items if topo.has(n, d))
+
+    for k, (psi, pl) in enumerate(zip(p.angles_rad, p.planet_names)):
+        tag = pl.rsplit(".", 1)[1]
+        for which, member, ang, sign, gamma in (("sun_planet", "sun", psi - a_s, 1.0, ph.sun[k]),
+                                                ("ring_planet", "ring", psi + a_r, -1.0, ring_phase[k])):
+            body = p.central_members[member]
+            s, c = math.sin(ang), math.cos(ang)
+            wave = stage_wave(p, which, gamma)
+            me = _equivalent_mass(p, member) * mp / (_equivalent_mass(p, member) + mp)
+            out.append(LineElement(
+                name=f"{body}-{tag}", kind=which,
+                terms=terms((body, "x", -s), (body, "y", c), (body, "theta", r[member]),
+                            (pl, "x", s), (pl, "y", -c), (pl, "theta", sign * rp)),
+                mean_stiffness=wave.mean, wave=wave, fourier_order=p.fourier_order,
+                damping=2.0 * p.mesh_damping_ratio * math.sqrt(wave.mean * me),
+                half_backlash=p.half_backlash_um * 1e-6, te_amplitude=p.te_amplitude_um * 1e-6,
+                te_phase=-2.0 * math.pi * float(gamma)))
+        s, c = math.sin(psi), math.cos(psi)
+        for kind, items in (("bearing_radial", ((pl, "x", c), (pl, "y", s), (car, "x", -c), (car, "y", -s))),
+                            ("bearing_tangential", ((pl, "x", -s), (pl, "y", c), (car, "x", s), (car, "y", -c),
+                                                    (car, "theta", -r["carrier"])))):
+            out.append(LineElement(name=f"{car}-{tag}.{kind.split('_')[1]}", kind=kind, terms=terms(*items),
+                                   mean_stiffness=p.planets.bearing_N_per_m, wave=None, fourier_order=0, damping=c_b))
+    return out
+
+
+def _supports(p: PlanetarySpec, topo: Topology, zeta: float) -> list[LinearElement]:
+    """Finite non-zero supports of sun, ring and carrier as springs to ground (torsional in N m/rad on theta)."""
+    out = []
+    for m in CENTRAL:
+        name, sup = p.central_members[m], p.member(m).support
+        for d, k in (("x", sup.k_translational), ("y", sup.k_translational), ("theta", sup.k_torsional)):
+            if topo.has(name, d) and 0.0 < k < math.inf:
+                i = topo.index(name, d)
+                out.append(LinearElement(f"{name}.support.{d}", i, -1, k, 2.0 * zeta * math.sqrt(k * topo.masses[i])))
+    return out
+
+
+def _rigid_rotation(spec_k: np.ndarray) -> np.ndarray:
+    """The null vectors of the stage's stiffness (unit norm, (n, k)): its free rotation, if any."""
+    lam, vec = np.linalg.eigh(0.5 * (spec_k + spec_k.T))
+    null = vec[:, lam < 1e-10 * max(lam.max(), 1e-300)]
+    return null[:, :1]
+
+
+def _input_torque(cfg: TrainConfig, p: PlanetarySpec, member_in: str, k_ref: float, L: float) -> float:
+    ld = cfg.load
+    if ld.input_torque_Nm is not None:
+        return float(ld.input_torque_Nm)
+    if member_in != "sun":
+        raise ConfigError([f"load.mean_load = {ld.mean_load}: the mean load of a planetary stage is that of one "
+                           f"sun-planet mesh and needs the input on {p.central_members['sun']}; give "
+                           "load.input_torque_Nm instead"])
+    return float(p.n_planets * ld.mean_load * k_ref * L * p.sun.base_radius_m)
+
+
+def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
+    """The dimensionless spec of a train that is one planetary stage (module docstring).
+
+    Scales: k_ref the mean sun-planet mesh stiffness, m_e = m_s m_p / (m_s + m_p) of the equivalent masses
+    I / r^2 of sun and planet, omega_n = sqrt(k_ref / m_e).
+    """
+    from ..train import _check_speed, _linear_elements
+
+    p = cfg.planetary[0]
+    central = {v: k for k, v in p.central_members.items()}
+    m_in, m_out = central[cfg.load.input_stations[0]], central[cfg.load.output_stations[0]]
+    speed_m = stage_speeds(p, m_in, m_out)
+    speed = {p.central_members[m]: w for m, w in speed_m.items()}
+    teeth_speed = p.teeth.sun * abs(speed_m["sun"] - speed_m["carrier"])
+    topo = stage_topology(p)
+    L = cfg.scaling.length_um * 1e-6
+    k_ref = p.meshes.sun_planet_N_per_m
+    ms, mp = p.sun.equivalent_mass_kg, p.planets.equivalent_mass_kg
+    m_e = ms * mp / (ms + mp)
+    omega_n = math.sqrt(k_ref / m_e)
+    ex = cfg.excitation
+    omega_m = (ex.frequency_ratio * omega_n if ex.frequency_ratio is not None
+               else teeth_speed * ex.input_speed_rpm * 2.0 * math.pi / 60.0)
+    _check_speed(cfg, omega_m / omega_n, omega_n, teeth_speed)
+    scales = Scales(length=L, k_ref=float(k_ref), m_e=float(m_e), omega_n=omega_n, omega_m=float(omega_m))
+    c_ref = m_e * omega_n
+    elements = line_elements(p, topo, cfg.structural_damping_ratio)
+    block = planet_mesh.build(elements, topo, k_ref, c_ref, L)
+    linear = linear_table(_linear_elements(cfg, topo, omega_n) + _supports(p, topo, cfg.structural_damping_ratio),
+                          topo.scale, k_ref, c_ref)
+    S = topo.scale
+    t_in = _input_torque(cfg, p, m_in, k_ref, L)
+    ld = cfg.load
+    n = topo.n_dof
+    k_total = linear.stiffness_matrix(n) + planet_mesh.static_tangent(planet_mesh.with_clearance_scale(block, 0.0),
+                                                                      np.zeros(n), n)
+    phi = _rigid_rotation(k_total)
+    balance = speed
+    if phi.shape[1]:  # balance the torques on the model's own free rotation (phi . f = 0)
+        balance = {b: float(phi[topo.index(b, "theta"), 0] * S[topo.index(b, "theta")])
+                   for b in (ld.input_stations[0], ld.output_stations[0])}
+    t_mean, t_fluct, t_out = torque_vectors(topo, ld.input_stations, ld.output_stations, t_in, balance,
+                                            ld.fluctuation_ratio, ld.fluctuation == "balanced")
+    info = {"shaft_speed": speed, "shaft_sense": {b: 1.0 for b in speed}, "helices": [], "ball_bearings": [],
+            "roller_bearings": [], "meshes": {}, "gear_inertia": {}, "input_torque": float(t_in),
+            "output_torque": t_out,
+            "planetary": {"stage": p.name, "elements": elements, "mesh_phases": mesh_phases(p),
+                          "member_speed": speed_m, "mesh_teeth_speed": teeth_speed}}
+    return DynamicsSpec(
+        name=cfg.name, topology=topo, mass=topo.masses * S**2 / m_e, linear=linear,
+        families={planet_mesh.FAMILY: block}, f_const=t_mean * S / (k_ref * L), f_fluct=t_fluct * S / (k_ref * L),
+        fluct_ratio=float(ld.fluctuation_frequency_ratio), omega=omega_m / omega_n, scales=scales,
+        rigid_modes=phi, info=info)

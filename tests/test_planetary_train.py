@@ -1,0 +1,111 @@
+"""A train that is one planetary stage, built from elements, against the validated Lin-Parker core.
+
+Sources of truth:
+* the Lin and Parker (1999) model of :mod:`herringbone.model.planetary` (its M and K assembled from
+  the paper's deflections, checked against the published Table 2 for N = 3, 4, 5 in
+  tests/planetary/test_lin_parker_modes.py) for the linear modes: the train's elements are a second,
+  independent assembly (line elements in the carrier's x, y for the planets, a rotation by psi_n per
+  planet away from Lin and Parker's radial and tangential coordinates, which leaves the frequencies);
+* Lin and Parker 1999, Table 2 itself (as transcribed there), for the preset;
+* the mode structure they proved: rotational simple, translational pairs, planet modes N - 3 times;
+* the NumPy forces of the element families and the linear table for the compiled right-hand side;
+* equal load sharing of equally spaced identical planets (symmetry), and the torque balance
+  F_sn = T_s / (N r_s) of the sun (statics by hand).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from herringbone.config.train import load_train, parse_train
+from herringbone.model.planetary import natural_modes
+from herringbone.model.planetary.modes import frequency_groups
+from herringbone.model.train import build_train
+from herringbone.systems.train_batch import train_batch
+from herringbone.systems.train_statics import modal_analysis, static_equilibrium
+
+from .planetary._benchmark import lin_parker_data
+from .planetary.test_lin_parker_modes import PUBLISHED
+
+TEETH = {"sun": 26, "ring": 94, "planet": 34}   # Z_s + Z_r = 120: assembles for N = 3, 4, 5, 6
+
+
+def train_data(n_planets: int, torque: float = 0.0, **stage) -> dict:
+    """A train of the Lin-Parker stage (Table 1), sun input, carrier output, ring held."""
+    st = {"name": "s", **lin_parker_data(n_planets, teeth=TEETH), **stage}
+    return {"name": f"lp{n_planets}", "load": {"input_stations": ["s.sun"], "output_stations": ["s.carrier"],
+                                               "input_torque_Nm": torque},
+            "planetary": [st]}
+
+
+def _linear_frequencies(spec) -> np.ndarray:
+    """Train frequencies [Hz] linearised at zero load, mean mesh stiffness, backlash closed."""
+    return modal_analysis(spec.with_clearance_scale(0.0)).frequency_hz
+
+
+@pytest.mark.parametrize("n", [3, 4, 5])
+def test_modes_equal_lin_parker(n):
+    """Every frequency equals the Lin-Parker model's to round-off; multiplicities 1, 2 and N - 3 by class."""
+    cfg = parse_train(train_data(n, half_backlash_um=5.0, stiffness_variation=0.4))
+    spec = build_train(cfg)
+    f = _linear_frequencies(spec)
+    ref = natural_modes(cfg.planetary[0])
+    assert len(f) == 3 * (n + 3) == spec.n_dof
+    assert f[0] < 1e-3 and ref.frequencies_Hz[0] < 1e-3  # the free rotation (sun and carrier, ring held)
+    np.testing.assert_allclose(f[1:], ref.frequencies_Hz[1:], rtol=1e-9, atol=0.0)
+    sizes = sorted(len(g) for g in frequency_groups(f, 1e-6))
+    want = sorted([1] * 6 + [2] * 6 + ([n - 3] * 3 if n > 3 else []))
+    assert sizes == want
+    pub = PUBLISHED[n]  # the published table to its digit (three N = 4 entries off by <= 0.27 Hz, as noted there)
+    groups = [float(np.mean(f[g])) for g in frequency_groups(f, 1e-6)]
+    np.testing.assert_allclose(groups, sorted(pub["rot"] + pub["tra"] + pub["pla"]), rtol=4e-4, atol=0.05)
+
+
+def test_preset_is_the_benchmark():
+    """planetary-spur: Table 2 for N = 3 (rotational simple, translational in pairs)."""
+    spec = build_train(load_train("planetary-spur"))
+    f = _linear_frequencies(spec)
+    groups = frequency_groups(f, 1e-6)
+    pub = PUBLISHED[3]
+    np.testing.assert_allclose([np.mean(f[g]) for g in groups], sorted(pub["rot"] + pub["tra"]), rtol=4e-4,
+                               atol=0.05)
+    assert sorted(len(g) for g in groups) == [1] * 6 + [2] * 6
+
+
+def test_equal_load_sharing_and_torque_balance():
+    """Equally spaced planets share equally; F_sn = T_s / (N r_s) along the line of action (sun moment balance)."""
+    T = 150.0
+    for n in (3, 4, 5):
+        spec = build_train(parse_train(train_data(n, torque=T, half_backlash_um=3.0)))
+        eq = static_equilibrium(spec)
+        assert eq.success, eq.message
+        names = spec.families["planet_mesh"].names
+        force = eq.outputs["planet_mesh"]["force"] * spec.scales.force
+        sun = np.array([force[names.index(f"s.sun-p{k + 1}")] for k in range(n)])
+        ring = np.array([force[names.index(f"s.ring-p{k + 1}")] for k in range(n)])
+        np.testing.assert_allclose(sun, T / (n * 0.0387), rtol=1e-9)
+        np.testing.assert_allclose(ring, ring[0], rtol=1e-9)
+        np.testing.assert_allclose(n * sun / sun.sum(), 1.0, rtol=1e-12)
+
+
+def test_kernel_rhs_equals_numpy_forces():
+    """The compiled right-hand side of the batched kernel against M^-1 (f - K q - C v - family forces) on random states.
+
+    Three points that differ in per-point values (backlash, load), mesh phase psi off zero, states that put
+    some meshes inside their backlash and some in contact on either flank.
+    """
+    specs = [build_train(parse_train(train_data(3, torque=t, half_backlash_um=b, stiffness_variation=0.3,
+                                                te_amplitude_um=1.0, mesh_damping_ratio=0.05)))
+             for t, b in ((0.0, 0.0), (100.0, 2.0), (300.0, 5.0))]
+    batch = train_batch(specs)
+    rng = np.random.default_rng(15)
+    n = specs[0].n_dof
+    y = rng.normal(scale=4.0, size=(2 * n, len(specs)))
+    for psi in (0.0, 0.37, 2.9):
+        got = batch.rhs(psi, y)
+        for p, spec in enumerate(specs):
+            q, v = y[:n, p:p + 1], y[n:, p:p + 1]
+            f = spec.external_force(np.array([psi]))[:, 0] - spec.dynamic_force(np.array([psi]), q, v)[:, 0]
+            np.testing.assert_allclose(got[:n, p], v[:, 0], rtol=0, atol=0)
+            np.testing.assert_allclose(got[n:, p], f / spec.mass, rtol=1e-12, atol=1e-12 * np.abs(f / spec.mass).max())
