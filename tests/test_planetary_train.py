@@ -80,8 +80,8 @@ def test_equal_load_sharing_and_torque_balance():
         spec = build_train(parse_train(train_data(n, torque=T, half_backlash_um=3.0)))
         eq = static_equilibrium(spec)
         assert eq.success, eq.message
-        names = spec.families["planet_mesh"].names
-        force = eq.outputs["planet_mesh"]["force"] * spec.scales.force
+        names = spec.families["helical_mesh"].names
+        force = eq.outputs["helical_mesh"]["mesh_force"] * spec.scales.force
         sun = np.array([force[names.index(f"s.sun-p{k + 1}")] for k in range(n)])
         ring = np.array([force[names.index(f"s.ring-p{k + 1}")] for k in range(n)])
         np.testing.assert_allclose(sun, T / (n * 0.0387), rtol=1e-9)

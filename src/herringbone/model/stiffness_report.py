@@ -41,6 +41,8 @@ def model_warnings(spec: DynamicsSpec) -> list[ValidityWarning]:
     """
     out: list[ValidityWarning] = []
     for rec in spec.info["meshes"].values():
+        if getattr(rec, "iso", None) is None:  # a planetary stage's mesh: given stiffness, no ISO geometry
+            continue
         g, iso = rec.geometry, rec.iso
         out += list(g.warnings) + [w for w in iso.warnings if w.quantity != "specific_load"]
         torque = _driver_torque(spec, rec)

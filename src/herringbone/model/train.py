@@ -376,7 +376,7 @@ def _check_restrained(spec: DynamicsSpec) -> DynamicsSpec:
     n = spec.n_dof
     Kc = spec.linear._assemble((np.asarray(spec.linear.k) != 0.0).astype(float), n)
     for name, blk in spec.families.items():
-        if name in (helical_mesh.FAMILY, "planet_mesh"):  # line elements: G^T G
+        if name in (helical_mesh.FAMILY, "planet_bearing"):  # line elements: G^T G
             for e in range(len(blk)):
                 d, g = blk.dof[e], blk.per_point["g"][e]
                 Kc[np.ix_(d, d)] += np.outer(g, g)

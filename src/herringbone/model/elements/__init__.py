@@ -6,7 +6,7 @@ so a new family is registered here and nowhere else.
 
 from __future__ import annotations
 
-from . import ball_bearing, helical_mesh, journal_bearing, planet_mesh, roller_bearing
+from . import ball_bearing, helical_mesh, journal_bearing, planet_bearing, roller_bearing
 
 __all__ = ["FAMILIES"]
 
@@ -16,5 +16,5 @@ FAMILIES = {
     ball_bearing.FAMILY: ball_bearing,
     roller_bearing.FAMILY: roller_bearing,
     journal_bearing.FAMILY: journal_bearing,
-    planet_mesh.FAMILY: planet_mesh,
+    planet_bearing.FAMILY: planet_bearing,
 }

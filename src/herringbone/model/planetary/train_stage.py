@@ -6,7 +6,8 @@ into a :class:`~herringbone.model.spec.DynamicsSpec` made of elements: the bodie
 topology (sun, ring, carrier and planets with x, y, theta in the carrier frame; a grounded support
 removes its DOFs; each body scales its rotation by its radius, so theta_bar = u / L with Lin and
 Parker's u = r theta), the meshes and planet bearings are the line elements of
-:mod:`herringbone.model.elements.planet_mesh`, the finite supports and the train's springs are the
+:mod:`herringbone.model.elements.planet_bearing` (the meshes a block of the helical mesh family, the
+planet bearings one of the planet bearing family), the finite supports and the train's springs are the
 linear element table. Its linear part at the mean stiffness is Lin and Parker's model of
 :mod:`herringbone.model.planetary.matrices` (the tests compare the two).
 
@@ -33,10 +34,10 @@ import numpy as np
 from ...config.planetary import CENTRAL, PlanetarySpec
 from ...config.train import TrainConfig
 from ...errors import ConfigError
-from ..elements import planet_mesh
+from ..elements import helical_mesh, planet_bearing
 from ..elements.linear import LinearElement, linear_table
 from ..elements.loads import torque_vectors
-from ..elements.planet_mesh import LineElement
+from ..elements.planet_bearing import LineElement
 from ..mesh_stiffness import RectangularMeshStiffness
 from ..spec import DynamicsSpec, Scales
 from ..topology import Node, Topology
@@ -189,15 +190,19 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     scales = Scales(length=L, k_ref=float(k_ref), m_e=float(m_e), omega_n=omega_n, omega_m=float(omega_m))
     c_ref = m_e * omega_n
     elements = line_elements(p, topo, cfg.structural_damping_ratio)
-    block = planet_mesh.build(elements, topo, k_ref, c_ref, L)
+    meshes = [e for e in elements if e.kind in ("sun_planet", "ring_planet")]
+    bearings = [e for e in elements if e not in meshes]
+    families = {helical_mesh.FAMILY: planet_bearing.build(meshes, topo, k_ref, c_ref, L, family=helical_mesh.FAMILY),
+                planet_bearing.FAMILY: planet_bearing.build(bearings, topo, k_ref, c_ref, L)}
     linear = linear_table(_linear_elements(cfg, topo, omega_n) + _supports(p, topo, cfg.structural_damping_ratio),
                           topo.scale, k_ref, c_ref)
     S = topo.scale
     t_in = _input_torque(cfg, p, m_in, k_ref, L)
     ld = cfg.load
     n = topo.n_dof
-    k_total = linear.stiffness_matrix(n) + planet_mesh.static_tangent(planet_mesh.with_clearance_scale(block, 0.0),
-                                                                      np.zeros(n), n)
+    k_total = linear.stiffness_matrix(n) + sum(
+        helical_mesh.static_tangent(helical_mesh.with_clearance_scale(b, 0.0), np.zeros(n), n)
+        for b in families.values())
     phi = _rigid_rotation(k_total)
     balance = speed
     if phi.shape[1]:  # balance the torques on the model's own free rotation (phi . f = 0)
@@ -206,12 +211,13 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     t_mean, t_fluct, t_out = torque_vectors(topo, ld.input_stations, ld.output_stations, t_in, balance,
                                             ld.fluctuation_ratio, ld.fluctuation == "balanced")
     info = {"shaft_speed": speed, "shaft_sense": {b: 1.0 for b in speed}, "helices": [], "ball_bearings": [],
-            "roller_bearings": [], "meshes": {}, "gear_inertia": {}, "input_torque": float(t_in),
+            "roller_bearings": [], "meshes": {e.name: e for e in meshes}, "gear_inertia": {},
+            "input_torque": float(t_in),
             "output_torque": t_out,
             "planetary": {"stage": p.name, "elements": elements, "mesh_phases": mesh_phases(p),
                           "member_speed": speed_m, "mesh_teeth_speed": teeth_speed}}
     return DynamicsSpec(
         name=cfg.name, topology=topo, mass=topo.masses * S**2 / m_e, linear=linear,
-        families={planet_mesh.FAMILY: block}, f_const=t_mean * S / (k_ref * L), f_fluct=t_fluct * S / (k_ref * L),
+        families=families, f_const=t_mean * S / (k_ref * L), f_fluct=t_fluct * S / (k_ref * L),
         fluct_ratio=float(ld.fluctuation_frequency_ratio), omega=omega_m / omega_n, scales=scales,
         rigid_modes=phi, info=info)

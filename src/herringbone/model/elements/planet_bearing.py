@@ -1,26 +1,34 @@
-"""The line elements of a planetary stage: sun-planet and ring-planet meshes, planet bearings.
+"""Line elements of a planetary stage: the planet bearings as a family, and the block builder of all its line elements.
 
 Every element of a planetary stage acts along one line: its deflection is a fixed linear
 combination of at most eight DOFs, delta = G q - e(t), and its force F = kappa(t) g(delta) + c delta'
 (g the dead zone of half-width b, :func:`herringbone.model.elements.helical_mesh.dead_zone`) is
-applied as -G^T F. This is the arithmetic of the helical mesh family, whose NumPy functions and
-compiled kernel (:mod:`.helical_mesh_kernel`) are general in G; this family reuses both and differs
-only in how G is built. Coordinates (docs/planetary.md), in the carrier frame, as Lin and Parker
-(1999, J. Vib. Acoust. 121:316-321): sun, ring and carrier with x, y and theta, planet n at the angle
-psi_n with x, y (along the carrier's axes, not Lin and Parker's radial and tangential zeta, eta: a
-rotation by psi_n per planet, which changes no frequency) and theta; rotations enter as u = r theta
-(r the base radius, for the carrier the radius of the planet centres). With psi_sn = psi_n - alpha_s
-and psi_rn = psi_n + alpha_r:
+applied as -G^T F. That is the law of the helical mesh family, whose NumPy functions and compiled
+kernel (:mod:`.helical_mesh_kernel`) are general in G. :func:`build` makes the block of such
+elements for a given family:
+
+* the sun-planet and ring-planet meshes are blocks of the helical mesh family itself (a helix whose
+  G is built here from the stage's geometry instead of :meth:`~.helical_mesh.Helix.projection`), so
+  that every output of the helical meshes (mesh deflection, force, stiffness, TE, load share, the
+  mesh energy of each mode) covers them;
+* the planet bearings are this family, ``planet_bearing``: a linear spring between a planet and the
+  pin the carrier's rotation moves, i.e. on three bodies' DOFs (the carrier's rotation among them),
+  which the linear element table (two DOFs per element) cannot carry. It is a line element without
+  backlash, stiffness wave or error, integrated by the same compiled functions
+  (:mod:`.planet_bearing_kernel`).
+
+Coordinates (docs/planetary.md), in the carrier frame, as Lin and Parker (1999, J. Vib. Acoust.
+121:316-321): sun, ring and carrier with x, y and theta, planet n at the angle psi_n with x, y (along
+the carrier's axes, not Lin and Parker's radial and tangential zeta, eta: a rotation by psi_n per
+planet, which changes no frequency) and theta; rotations enter as u = r theta (r the base radius, for
+the carrier the radius of the planet centres). With psi_sn = psi_n - alpha_s and psi_rn = psi_n + alpha_r:
 
 * sun-planet mesh: delta_sn = -x_s sin psi_sn + y_s cos psi_sn + u_s + x_n sin psi_sn - y_n cos psi_sn + u_n
   (with x_n sin psi_sn - y_n cos psi_sn = -zeta_n sin alpha_s - eta_n cos alpha_s);
 * ring-planet (internal) mesh: delta_rn = -x_r sin psi_rn + y_r cos psi_rn + u_r + x_n sin psi_rn
   - y_n cos psi_rn - u_n (Lin and Parker's sign: u_r - u_n);
-* planet bearing, radial and tangential (planet minus the pin it turns on, which the carrier's
-  rotation moves by u_c along the tangent): d_rad = (x_n - x_c) cos psi_n + (y_n - y_c) sin psi_n,
-  d_tan = -(x_n - x_c) sin psi_n + (y_n - y_c) cos psi_n - u_c. A bearing is a linear spring on
-  three bodies' DOFs (the carrier's rotation among them), which the linear element table (two DOFs
-  per element) cannot carry: here it is a line element without backlash, stiffness wave or error.
+* planet bearing, radial and tangential (planet minus its pin): d_rad = (x_n - x_c) cos psi_n +
+  (y_n - y_c) sin psi_n, d_tan = -(x_n - x_c) sin psi_n + (y_n - y_c) cos psi_n - u_c.
 
 Each mesh has the stage's mesh frequency (the reference mesh frequency of a train that is one
 stage: frequency ratio 1) and its phase gamma from the tooth numbers and planet angles
@@ -42,8 +50,8 @@ from .base import FamilyBlock
 __all__ = ["FAMILY", "KINDS", "LineElement", "build", "static_force", "static_tangent", "with_clearance_scale",
            "observe", "force", "jacobian", "observe_dynamic", "deflections"]
 
-FAMILY = "planet_mesh"
-KERNEL = "herringbone.model.elements.planet_mesh_kernel"
+FAMILY = "planet_bearing"
+KERNEL = "herringbone.model.elements.planet_bearing_kernel"
 #: Element kinds, stored per element as the shared integer array ``kind``.
 KINDS = ("sun_planet", "ring_planet", "bearing_radial", "bearing_tangential")
 
@@ -85,9 +93,11 @@ class LineElement:
     te_phase: float = 0.0
 
 
-def build(elements: list[LineElement], topology, k_ref: float, c_ref: float, length: float) -> FamilyBlock:
-    """The family block: the per-point and shared arrays of :func:`herringbone.model.elements.helical_mesh.build`
-    (so the helical mesh kernel reads it), plus the shared ``kind`` (n,) int64 (index into :data:`KINDS`).
+def build(elements: list[LineElement], topology, k_ref: float, c_ref: float, length: float,
+          family: str = FAMILY) -> FamilyBlock:
+    """The block of ``family`` (this one, or ``helical_mesh`` for the meshes): the per-point and shared arrays of
+    :func:`herringbone.model.elements.helical_mesh.build` (so the helical mesh kernel reads it), plus the shared
+    ``kind`` (n,) int64 (index into :data:`KINDS`).
 
     Unused G slots hold other DOFs of the train (distinct, as the NumPy tangent's fancy indexing needs) with
     coefficient 0.
@@ -113,7 +123,7 @@ def build(elements: list[LineElement], topology, k_ref: float, c_ref: float, len
             kap_a[k, :el.fourier_order] = np.asarray(a) / k_ref
             kap_b[k, :el.fourier_order] = np.asarray(b) / k_ref
     return FamilyBlock(
-        family=FAMILY, names=tuple(e.name for e in elements), dof=dof,
+        family=family, names=tuple(e.name for e in elements), dof=dof,
         per_point={
             "g": g, "kap0": np.array([e.mean_stiffness / k_ref for e in elements]), "kap_a": kap_a, "kap_b": kap_b,
             "c": np.array([e.damping / c_ref for e in elements]),
@@ -129,7 +139,7 @@ def build(elements: list[LineElement], topology, k_ref: float, c_ref: float, len
     )
 
 
-# The static and dynamic laws are those of the helical mesh family (general in G).
+# The static and dynamic laws of the bearings are those of the helical mesh family (general in G).
 deflections = helical_mesh.deflections
 static_force = helical_mesh.static_force
 static_tangent = helical_mesh.static_tangent
@@ -140,12 +150,12 @@ stiffness = helical_mesh.stiffness
 
 
 def observe(block: FamilyBlock, q: np.ndarray) -> dict:
-    """Static ``deflection`` and ``force`` (dimensionless, compression positive) of every element, (n,) each."""
+    """Static ``deflection`` and ``force`` (dimensionless, planet minus pin positive) of every bearing, (n,) each."""
     out = helical_mesh.observe(block, q)
     return {"deflection": out["mesh_deflection"], "force": out["mesh_force"]}
 
 
 def observe_dynamic(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray, omega) -> dict:
-    """Dynamic ``deflection`` (G q - e(psi)) and ``force`` (kappa g(delta) + c delta') of every element, (n, N)."""
+    """Dynamic ``deflection`` (G q) and ``force`` (k delta + c delta') of every bearing, (n, N) each."""
     out = helical_mesh.observe_dynamic(block, psi, q, v, omega)
     return {"deflection": out["mesh_deflection"], "force": out["mesh_force"]}
