@@ -65,6 +65,8 @@ def _summary(spec) -> dict:
     if ref is not None:
         shaft = spec.topology.node_by_name[ref.driver].shaft
         rpm = sc.omega_m / (ref.geometry.z1 * spec.info["shaft_speed"][shaft]) * 60.0 / (2.0 * math.pi)
+    elif "planetary" in spec.info:  # mesh frequency = Z_s |w_s - w_c| per unit input speed
+        rpm = sc.omega_m / spec.info["planetary"]["mesh_teeth_speed"] * 60.0 / (2.0 * math.pi)
     return {"omega_n": sc.omega_n, "input_rpm": rpm, "input_torque": spec.info.get("input_torque", 0.0)}
 
 
