@@ -19,7 +19,10 @@ import numpy as np
 import pytest
 
 from herringbone.config.train import load_train, parse_train
+from herringbone.model.elements import helical_mesh
+from herringbone.model.mesh_stiffness import RectangularMeshStiffness
 from herringbone.model.planetary import natural_modes
+from herringbone.model.planetary.train_stage import classify_modes
 from herringbone.model.planetary.modes import frequency_groups
 from herringbone.model.train import build_train
 from herringbone.systems.train_batch import train_batch
@@ -49,8 +52,10 @@ def test_modes_equal_lin_parker(n):
     """Every frequency equals the Lin-Parker model's to round-off; multiplicities 1, 2 and N - 3 by class."""
     cfg = parse_train(train_data(n, half_backlash_um=5.0, stiffness_variation=0.4))
     spec = build_train(cfg)
-    f = _linear_frequencies(spec)
+    modes = modal_analysis(spec.with_clearance_scale(0.0))
+    f = modes.frequency_hz
     ref = natural_modes(cfg.planetary[0])
+    assert classify_modes(spec, cfg.planetary[0], f, modes.shapes) == ref.classes  # Lin and Parker's classes
     assert len(f) == 3 * (n + 3) == spec.n_dof
     assert f[0] < 1e-3 and ref.frequencies_Hz[0] < 1e-3  # the free rotation (sun and carrier, ring held)
     np.testing.assert_allclose(f[1:], ref.frequencies_Hz[1:], rtol=1e-9, atol=0.0)
@@ -109,3 +114,27 @@ def test_kernel_rhs_equals_numpy_forces():
             f = spec.external_force(np.array([psi]))[:, 0] - spec.dynamic_force(np.array([psi]), q, v)[:, 0]
             np.testing.assert_allclose(got[:n, p], v[:, 0], rtol=0, atol=0)
             np.testing.assert_allclose(got[n:, p], f / spec.mass, rtol=1e-12, atol=1e-12 * np.abs(f / spec.mass).max())
+
+
+def test_mesh_phases_of_the_stiffness_waves_and_errors():
+    """Each mesh's stiffness and TE are the stage's wave delayed by its phase, computed here by hand.
+
+    N = 3 at 0, 120, 240 deg, Z_s = 26, Z_r = 94, Z_p = 34: gamma_sn = frac(26 k / 3) = 0, 2/3, 1/3;
+    gamma_rn = frac(-94 k / 3) = 0, 2/3, 1/3; gamma_rs = frac(34/2 - 1/2) = 1/2 (Parker and Lin 2004 with the
+    pitch-point reference of docs/planetary.md). Levels: v = 0.4, k = 5e8 N/m, sun eps 1.6:
+    k_single = k (1 - 0.4 * 0.6) = 3.8e8, k_double = 5.8e8; ring eps 1.8: 3.4e8, 5.4e8.
+    """
+    spec = build_train(parse_train(train_data(3, stiffness_variation=0.4, te_amplitude_um=1.5, fourier_order=7)))
+    blk = spec.families["helical_mesh"]
+    psi = np.linspace(0.0, 4.0 * np.pi, 41)
+    kap = helical_mesh.stiffness(blk, psi) * spec.scales.k_ref
+    te, _ = helical_mesh.transmission_error(blk, psi, spec.omega)
+    gam_s = [0.0, 2.0 / 3.0, 1.0 / 3.0]
+    for k in range(3):
+        for name, (ks, kd, eps), gamma in ((f"s.sun-p{k + 1}", (3.8e8, 5.8e8, 1.6), gam_s[k]),
+                                           (f"s.ring-p{k + 1}", (3.4e8, 5.4e8, 1.8), (0.5 + gam_s[k]) % 1.0)):
+            e = blk.names.index(name)
+            wave = RectangularMeshStiffness(k_single=ks, k_double=kd, eps_alpha=eps, phase=gamma)
+            np.testing.assert_allclose(kap[e], wave.series(psi / (2 * np.pi), 7), rtol=1e-12)
+            np.testing.assert_allclose(te[e] * spec.scales.length, 1.5e-6 * np.sin(psi - 2 * np.pi * gamma),
+                                       rtol=0, atol=1e-18)

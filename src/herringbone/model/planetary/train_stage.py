@@ -43,7 +43,8 @@ from ..spec import DynamicsSpec, Scales
 from ..topology import Node, Topology
 from .phasing import mesh_phases
 
-__all__ = ["build_planetary_stage", "stage_speeds", "stage_topology", "line_elements", "stage_wave"]
+__all__ = ["build_planetary_stage", "stage_speeds", "stage_topology", "line_elements", "stage_wave",
+           "lin_parker_coordinates", "classify_modes"]
 
 
 def stage_speeds(p: PlanetarySpec, input_member: str, output_member: str) -> dict[str, float]:
@@ -221,3 +222,52 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
         families=families, f_const=t_mean * S / (k_ref * L), f_fluct=t_fluct * S / (k_ref * L),
         fluct_ratio=float(ld.fluctuation_frequency_ratio), omega=omega_m / omega_n, scales=scales,
         rigid_modes=phi, info=info)
+
+
+def lin_parker_coordinates(spec: DynamicsSpec, p: PlanetarySpec, q: np.ndarray) -> np.ndarray:
+    """Dimensionless train coordinates ``q`` (n_dof, ...) as Lin and Parker's vector (3 (N + 3), ...) [m].
+
+    x, y of the central members as they are, u = r theta (the train's theta_bar times L), planets'
+    (zeta, eta) = (x cos psi + y sin psi, -x sin psi + y cos psi); grounded DOFs 0. The order is that of
+    :func:`herringbone.model.planetary.matrices.dof_names`.
+    """
+    q = np.asarray(q)
+    L = spec.scales.length
+    out = np.zeros((3 * (p.n_planets + 3),) + q.shape[1:], dtype=q.dtype)
+    topo = spec.topology
+    bodies = [p.central_members[m] for m in CENTRAL] + p.planet_names
+    for k, b in enumerate(bodies):
+        for j, d in enumerate(("x", "y", "theta")):
+            if topo.has(b, d):
+                out[3 * k + j] = L * q[topo.index(b, d)]
+    for n, psi in enumerate(p.angles_rad):
+        i = 3 * (3 + n)
+        x, y = out[i].copy(), out[i + 1].copy()
+        out[i], out[i + 1] = x * math.cos(psi) + y * math.sin(psi), -x * math.sin(psi) + y * math.cos(psi)
+    return out
+
+
+def classify_modes(spec: DynamicsSpec, p: PlanetarySpec, frequency_hz: np.ndarray, shapes: np.ndarray,
+                   rel_tol: float = 1e-6) -> list[str]:
+    """Lin and Parker's class of every mode of the train (rotational, translational, planet or mixed).
+
+    Parameters
+    ----------
+    frequency_hz : ndarray (n_modes,), ascending
+    shapes : ndarray (n_dof, n_modes)
+        Mode shapes in the train's dimensionless coordinates (e.g. ``TrainModes.shapes``).
+
+    Returns
+    -------
+    list of str, per mode: the class of its group of equal frequencies
+    (:func:`herringbone.model.planetary.modes.classify` on the group's eigenspace).
+    """
+    from .modes import classify, frequency_groups
+
+    phi = lin_parker_coordinates(spec, p, shapes)
+    out = [""] * len(frequency_hz)
+    for grp in frequency_groups(np.asarray(frequency_hz), rel_tol):
+        c = classify(p, phi[:, grp], tol=max(rel_tol, 1e-9) * 10.0)
+        for i in grp:
+            out[i] = c
+    return out
