@@ -50,3 +50,15 @@ def test_simulation_from_the_static_equilibrium_stays_there():
     np.testing.assert_allclose(f[:, sun], 200.0 / (3 * 0.0387), rtol=1e-8)
     q = ds.q.values  # (time, dof) [m, rad]
     np.testing.assert_allclose(q, np.broadcast_to(q[:1], q.shape), rtol=0, atol=1e-8 * np.abs(q).max())
+
+
+def test_cli_modes_of_the_herringbone_preset():
+    """planetary: 4 (N + 3) - 1 = 23 modes (the ring held in rotation), one rigid; every helix's energy share reported."""
+    r = runner.invoke(app, ["modes", "planetary", "--json"])
+    assert r.exit_code == 0, r.output
+    data = json.loads(r.stdout)
+    assert len(data["modes"]) == 23 and data["modes"][0]["rigid"] and not data["modes"][1]["rigid"]
+    assert sorted(data["helices"]) == sorted(f"stage1.{c}-p{k}.{h}" for c in ("sun", "ring") for k in (1, 2, 3)
+                                             for h in (1, 2))
+    for m in data["modes"]:
+        assert 0.0 <= sum(m["mesh_energy"].values()) <= 1.0 + 1e-9

@@ -59,6 +59,9 @@ class Support(_Spec):
         FREE, description="isotropic lateral stiffness [N/m], 'free' or 'grounded'")
     torsional_Nm_per_rad: float | Literal["free", "grounded"] = Field(
         FREE, description="torsional stiffness [N m/rad], 'free' or 'grounded'")
+    axial_N_per_m: float | Literal["free", "grounded"] = Field(
+        FREE, description="axial stiffness [N/m], 'free' or 'grounded' (a train's herringbone stage only; "
+                          "the planar model has no axial DOFs)")
 
     @field_validator("translational_N_per_m", mode="wrap")
     @classmethod
@@ -71,6 +74,17 @@ class Support(_Spec):
     def _kr(cls, v, handler):
         _stiffness(v, "N m/rad")
         return handler(v)
+
+    @field_validator("axial_N_per_m", mode="wrap")
+    @classmethod
+    def _ka(cls, v, handler):
+        _stiffness(v, "N/m")
+        return handler(v)
+
+    @property
+    def k_axial(self) -> float:
+        """[N/m]; 0 free, inf grounded."""
+        return _stiffness(self.axial_N_per_m, "N/m")
 
     @property
     def k_translational(self) -> float:
@@ -111,6 +125,9 @@ class PlanetSet(_Spec):
     tip_radius_m: float | None = Field(None, gt=0.0, le=50.0,
                                        description="tip radius for the overlap check; omit to check with the base radius")
     bearing_N_per_m: float = Field(gt=0.0, le=1.0e13, description="isotropic planet bearing stiffness [N/m]")
+    bearing_axial_N_per_m: float = Field(
+        0.0, ge=0.0, le=1.0e13, description="axial planet bearing stiffness [N/m] (a train's herringbone stage "
+                                            "only; 0: the planets float axially, located by their two helices)")
 
     @field_validator("angles_deg")
     @classmethod
@@ -263,6 +280,14 @@ class PlanetarySpec(PlanetaryStage):
 
     name: str = Field(description="unique name; the members are <name>.sun, <name>.ring, <name>.carrier, <name>.p1..")
     teeth: ToothNumbers
+    kind: Literal["spur", "herringbone"] = Field(
+        "spur", description="spur: the planar model (x, y, theta); herringbone: two helices of opposite hand per "
+                            "mesh and an axial DOF z on every body")
+    base_helix_angle_deg: float = Field(0.0, ge=0.0, lt=45.0, description="beta_b of every helix (herringbone)")
+    stagger_mm: float = Field(
+        0.0, ge=-2000.0, le=2000.0,
+        description="herringbone: axial apex offset of helix 2 against helix 1, the same on every gear; helix 2 of "
+                    "every mesh is shifted by stagger tan(beta_b) / p_bt mesh periods (p_bt = 2 pi r_s / Z_s)")
     half_backlash_um: float = Field(0.0, ge=0.0, le=1000.0, description="half backlash of every mesh [um]")
     mesh_damping_ratio: float = Field(0.05, ge=0.0, le=2.0,
                                       description="c = 2 zeta sqrt(k_mean m_e) of every mesh (m_e of its two gears)")
@@ -279,6 +304,21 @@ class PlanetarySpec(PlanetaryStage):
     @model_validator(mode="after")
     def _waves(self):
         problems = []
+        if self.kind == "spur" and (self.base_helix_angle_deg != 0.0 or self.stagger_mm != 0.0):
+            problems.append(f"kind = 'spur' with base_helix_angle_deg = {self.base_helix_angle_deg} and stagger_mm = "
+                            f"{self.stagger_mm}: both must be 0 (give kind = 'herringbone' for helices)")
+        if self.kind == "herringbone" and self.base_helix_angle_deg == 0.0:
+            problems.append("kind = 'herringbone' needs base_helix_angle_deg > 0 (and < 45)")
+        if self.kind == "herringbone" and self.stagger_mm != 0.0:
+            z = self.teeth
+            pitch = {g: 2.0 * math.pi * r / n for g, r, n in (("sun", self.sun.base_radius_m, z.sun),
+                                                              ("ring", self.ring.base_radius_m, z.ring),
+                                                              ("planet", self.planets.base_radius_m, z.planet))}
+            if max(pitch.values()) > 1.01 * min(pitch.values()):
+                problems.append(
+                    "stagger_mm = {:g} needs one transverse base pitch 2 pi r_b / Z for sun, ring and planets "
+                    "(within 1 %): {}".format(self.stagger_mm, ", ".join(f"{g} {1e3 * v:.5g} mm" for g, v in
+                                                                          pitch.items())))
         for which in ("sun_planet", "ring_planet"):
             eps = getattr(self, f"{which}_contact_ratio")
             e = eps - math.floor(eps)
@@ -300,15 +340,27 @@ class PlanetarySpec(PlanetaryStage):
         """``<name>.p1`` ... ``<name>.pN``."""
         return [f"{self.name}.p{k + 1}" for k in range(self.n_planets)]
 
+    @property
+    def n_helices(self) -> int:
+        """Helices per mesh: 1 (spur), 2 (herringbone)."""
+        return 2 if self.kind == "herringbone" else 1
+
     def member_directions(self, member: str) -> tuple[str, ...]:
-        """The DOFs of a central member in the train (x, y, theta; a grounded support removes its DOFs)."""
+        """The DOFs of a central member in the train (x, y, z of a herringbone stage, theta; a grounded support
+        removes its DOFs)."""
         sup = self.member(member).support
         out = () if sup.translational_N_per_m == GROUNDED else ("x", "y")
+        if self.kind == "herringbone" and sup.axial_N_per_m != GROUNDED:
+            out += ("z",)
         return out + (() if sup.torsional_Nm_per_rad == GROUNDED else ("theta",))
+
+    @property
+    def planet_directions(self) -> tuple[str, ...]:
+        return ("x", "y", "z", "theta") if self.kind == "herringbone" else ("x", "y", "theta")
 
     def stations(self) -> dict[str, tuple[str, ...]]:
         """Element name -> DOFs of every body of the stage that has some (central members, then planets)."""
         out = {self.central_members[m]: self.member_directions(m) for m in CENTRAL}
         out = {k: v for k, v in out.items() if v}
-        out.update({p: ("x", "y", "theta") for p in self.planet_names})
+        out.update({p: self.planet_directions for p in self.planet_names})
         return out

@@ -44,7 +44,7 @@ from ..topology import Node, Topology
 from .phasing import mesh_phases
 
 __all__ = ["build_planetary_stage", "stage_speeds", "stage_topology", "line_elements", "stage_wave",
-           "lin_parker_coordinates", "classify_modes"]
+           "lin_parker_coordinates", "classify_modes", "stagger_phase"]
 
 
 def stage_speeds(p: PlanetarySpec, input_member: str, output_member: str) -> dict[str, float]:
@@ -70,18 +70,20 @@ def stage_topology(p: PlanetarySpec) -> Topology:
             nodes.append(Node(name, name, dirs, body.mass_kg, body.inertia_kg_m2))
             radius[name] = body.base_radius_m
     for name in p.planet_names:
-        nodes.append(Node(name, name, ("x", "y", "theta"), p.planets.mass_kg, p.planets.inertia_kg_m2))
+        nodes.append(Node(name, name, p.planet_directions, p.planets.mass_kg, p.planets.inertia_kg_m2))
         radius[name] = p.planets.base_radius_m
     return Topology(tuple(nodes), radius)
 
 
 def stage_wave(p: PlanetarySpec, which: str, phase: float) -> RectangularMeshStiffness:
-    """The rectangular stiffness wave [N/m] of a ``"sun_planet"`` or ``"ring_planet"`` mesh at ``phase`` (mesh periods).
+    """The rectangular stiffness wave [N/m] of one helix of a ``"sun_planet"`` or ``"ring_planet"`` mesh at ``phase``
+    (mesh periods).
 
-    Mean k of ``meshes``, step k_double - k_single = v k (v = ``stiffness_variation``), contact ratio eps:
-    k_single = k (1 - v (eps - floor(eps))), so that the mean k_single + (k_double - k_single)(eps - floor(eps)) = k.
+    Mean k = the mesh's stiffness of ``meshes`` over its helices (n = 1 spur, 2 herringbone), step
+    k_double - k_single = v k (v = ``stiffness_variation``), contact ratio eps: k_single = k (1 - v (eps - floor(eps))),
+    so that the mean k_single + (k_double - k_single)(eps - floor(eps)) = k.
     """
-    k = getattr(p.meshes, f"{which}_N_per_m")
+    k = getattr(p.meshes, f"{which}_N_per_m") / p.n_helices
     eps = getattr(p, f"{which}_contact_ratio")
     e = eps - math.floor(eps)
     k_s = k * (1.0 - p.stiffness_variation * e)
@@ -93,8 +95,31 @@ def _equivalent_mass(p: PlanetarySpec, member: str) -> float:
     return p.member(member).equivalent_mass_kg
 
 
+def stagger_phase(p: PlanetarySpec) -> float:
+    """Phase of helix 2 against helix 1 of every mesh [mesh periods, in [0, 1)]: stagger tan(beta_b) / p_bt mod 1.
+
+    An axial offset s of helix 2 moves its contact lines along the plane of action by s tan(beta_b), i.e.
+    by s tan(beta_b) / p_bt base pitches (p_bt = 2 pi r_s / Z_s, the sun's transverse base pitch), as for
+    the parallel-axis herringbone mesh (:func:`herringbone.model.train.stagger_phase`).
+    """
+    if p.kind != "herringbone" or p.stagger_mm == 0.0:
+        return 0.0
+    pbt = 2.0 * math.pi * p.sun.base_radius_m / p.teeth.sun
+    ph = (p.stagger_mm * 1e-3 * math.tan(math.radians(p.base_helix_angle_deg)) / pbt) % 1.0
+    return 0.0 if ph >= 1.0 else ph
+
+
 def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: float) -> list[LineElement]:
-    """The sun-planet and ring-planet meshes and the planet bearings (radial, tangential) of every planet, SI."""
+    """The sun-planet and ring-planet meshes (one element per helix) and the planet bearings (radial,
+    tangential) of every planet, SI.
+
+    A helix of a herringbone mesh acts along its normal line: cos(beta_b) times the transverse deflection of
+    Lin and Parker (the :mod:`~herringbone.model.elements.planet_bearing` rows) plus a sin(beta_b) (z_sun - z_n)
+    for the sun mesh and -a sin(beta_b) (z_ring - z_n) for the ring mesh, a = +1 on helix 1 and -1 on
+    helix 2 (opposite hands). The ring mesh has the opposite sign because a planet meshes with sun and ring
+    by the same helix, of the planet's hand, on opposite flanks: its two axial mesh forces cancel (the
+    textbook couple on a helical planet), and the sun's thrust is the ring's, reversed.
+    """
     a_s = math.radians(p.meshes.sun_pressure_angle_deg)
     a_r = math.radians(p.meshes.ring_pressure_angle_deg)
     ph = mesh_phases(p)
@@ -109,22 +134,30 @@ def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: fl
     def terms(*items):
         return tuple((n, d, c) for n, d, c in items if topo.has(n, d))
 
+    beta = math.radians(p.base_helix_angle_deg)
+    cb, sb = math.cos(beta), math.sin(beta)
+    stagger = stagger_phase(p)
     for k, (psi, pl) in enumerate(zip(p.angles_rad, p.planet_names)):
         tag = pl.rsplit(".", 1)[1]
         for which, member, ang, sign, gamma in (("sun_planet", "sun", psi - a_s, 1.0, ph.sun[k]),
                                                 ("ring_planet", "ring", psi + a_r, -1.0, ring_phase[k])):
             body = p.central_members[member]
             s, c = math.sin(ang), math.cos(ang)
-            wave = stage_wave(p, which, gamma)
             me = _equivalent_mass(p, member) * mp / (_equivalent_mass(p, member) + mp)
-            out.append(LineElement(
-                name=f"{body}-{tag}", kind=which,
-                terms=terms((body, "x", -s), (body, "y", c), (body, "theta", r[member]),
-                            (pl, "x", s), (pl, "y", -c), (pl, "theta", sign * rp)),
-                mean_stiffness=wave.mean, wave=wave, fourier_order=p.fourier_order,
-                damping=2.0 * p.mesh_damping_ratio * math.sqrt(wave.mean * me),
-                half_backlash=p.half_backlash_um * 1e-6, te_amplitude=p.te_amplitude_um * 1e-6,
-                te_phase=-2.0 * math.pi * float(gamma)))
+            for h in range(p.n_helices):
+                a = (1.0 if h == 0 else -1.0) * sign  # axial sense of the normal: the hand, flipped on the ring
+                gam = float((gamma + (stagger if h == 1 else 0.0)) % 1.0)
+                gam = 0.0 if gam >= 1.0 else gam
+                wave = stage_wave(p, which, gam)
+                axial = ((body, "z", a * sb), (pl, "z", -a * sb)) if p.n_helices == 2 else ()
+                out.append(LineElement(
+                    name=f"{body}-{tag}" + (f".{h + 1}" if p.n_helices == 2 else ""), kind=which,
+                    terms=terms((body, "x", -s * cb), (body, "y", c * cb), *axial[:1], (body, "theta", r[member] * cb),
+                                (pl, "x", s * cb), (pl, "y", -c * cb), *axial[1:], (pl, "theta", sign * rp * cb)),
+                    mean_stiffness=wave.mean, wave=wave, fourier_order=p.fourier_order,
+                    damping=2.0 * p.mesh_damping_ratio * math.sqrt(wave.mean * me),
+                    half_backlash=p.half_backlash_um * 1e-6, te_amplitude=p.te_amplitude_um * 1e-6,
+                    te_phase=-2.0 * math.pi * gam))
         s, c = math.sin(psi), math.cos(psi)
         for kind, items in (("bearing_radial", ((pl, "x", c), (pl, "y", s), (car, "x", -c), (car, "y", -s))),
                             ("bearing_tangential", ((pl, "x", -s), (pl, "y", c), (car, "x", s), (car, "y", -c),
@@ -135,15 +168,33 @@ def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: fl
 
 
 def _supports(p: PlanetarySpec, topo: Topology, zeta: float) -> list[LinearElement]:
-    """Finite non-zero supports of sun, ring and carrier as springs to ground (torsional in N m/rad on theta)."""
+    """Finite non-zero supports of sun, ring and carrier as springs to ground (torsional in N m/rad on theta), and
+    the planet bearings' axial springs (planet z minus carrier z; to ground if the carrier is held axially)."""
     out = []
     for m in CENTRAL:
         name, sup = p.central_members[m], p.member(m).support
-        for d, k in (("x", sup.k_translational), ("y", sup.k_translational), ("theta", sup.k_torsional)):
+        for d, k in (("x", sup.k_translational), ("y", sup.k_translational), ("z", sup.k_axial),
+                     ("theta", sup.k_torsional)):
             if topo.has(name, d) and 0.0 < k < math.inf:
                 i = topo.index(name, d)
                 out.append(LinearElement(f"{name}.support.{d}", i, -1, k, 2.0 * zeta * math.sqrt(k * topo.masses[i])))
+    k = p.planets.bearing_axial_N_per_m
+    car = p.central_members["carrier"]
+    if p.kind == "herringbone" and k > 0.0:
+        for pl in p.planet_names:
+            i = topo.index(pl, "z")
+            j = topo.index(car, "z") if topo.has(car, "z") else -1
+            m = topo.masses[i] if j < 0 else min(topo.masses[i], topo.masses[j])
+            out.append(LinearElement(f"{car}-{pl.rsplit('.', 1)[1]}.axial", i, j, k, 2.0 * zeta * math.sqrt(k * m)))
     return out
+
+
+def _mesh_records(p: PlanetarySpec, helices: list[LineElement]) -> dict[str, tuple[LineElement, ...]]:
+    """Mesh name -> its helices' elements (one, or two named ``<mesh>.1``, ``<mesh>.2``)."""
+    out: dict[str, list] = {}
+    for e in helices:
+        out.setdefault(e.name if p.n_helices == 1 else e.name.rsplit(".", 1)[0], []).append(e)
+    return {k: tuple(v) for k, v in out.items()}
 
 
 def _rigid_rotation(spec_k: np.ndarray) -> np.ndarray:
@@ -212,7 +263,7 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     t_mean, t_fluct, t_out = torque_vectors(topo, ld.input_stations, ld.output_stations, t_in, balance,
                                             ld.fluctuation_ratio, ld.fluctuation == "balanced")
     info = {"shaft_speed": speed, "shaft_sense": {b: 1.0 for b in speed}, "helices": [], "ball_bearings": [],
-            "roller_bearings": [], "meshes": {e.name: e for e in meshes}, "gear_inertia": {},
+            "roller_bearings": [], "meshes": _mesh_records(p, meshes), "gear_inertia": {},
             "input_torque": float(t_in),
             "output_torque": t_out,
             "planetary": {"stage": p.name, "elements": elements, "mesh_phases": mesh_phases(p),
