@@ -90,3 +90,12 @@ def test_a_stage_beside_shafts_is_refused_for_now():
     two = load_train("two-stage").model_dump()
     d["shafts"] = copy.deepcopy(two["shafts"])
     _refused(d, "planetary.s: a planetary stage beside shafts is not supported yet")
+
+
+def test_a_stage_without_any_lateral_support():
+    d = train_data(3)
+    for m in ("sun", "ring", "carrier"):
+        d["planetary"][0][m] = {**d["planetary"][0][m], "support": {**d["planetary"][0][m]["support"],
+                                                                    "translational_N_per_m": "free"}}
+    text = _refused(d, "planetary.s: the whole stage translates freely along x", "support.translational_N_per_m")
+    assert "along y" not in text  # one line for the lateral plane

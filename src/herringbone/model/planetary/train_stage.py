@@ -197,6 +197,20 @@ def _mesh_records(p: PlanetarySpec, helices: list[LineElement]) -> dict[str, tup
     return {k: tuple(v) for k, v in out.items()}
 
 
+def _check_translations(p: PlanetarySpec, topo: Topology, k_total: np.ndarray) -> None:
+    """Refuse a stage that translates freely as a whole (laterally or, herringbone, axially), naming the supports."""
+    problems = []
+    for dirs, field in ((("x", "y"), "translational_N_per_m"), (("z",), "axial_N_per_m")):
+        for d in dirs:
+            t = np.array([1.0 if name.endswith(f".{d}") else 0.0 for name in topo.dof_names])
+            if t.any() and np.abs(k_total @ t).max() <= 1e-12 * np.abs(k_total).max():
+                problems.append(f"planetary.{p.name}: the whole stage translates freely along {d}: give sun, ring or "
+                                f"carrier a support.{field} (all are 'free')")
+                break
+    if problems:
+        raise ConfigError(problems)
+
+
 def _rigid_rotation(spec_k: np.ndarray) -> np.ndarray:
     """The null vectors of the stage's stiffness (unit norm, (n, k)): its free rotation, if any."""
     lam, vec = np.linalg.eigh(0.5 * (spec_k + spec_k.T))
@@ -255,6 +269,7 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     k_total = linear.stiffness_matrix(n) + sum(
         helical_mesh.static_tangent(helical_mesh.with_clearance_scale(b, 0.0), np.zeros(n), n)
         for b in families.values())
+    _check_translations(p, topo, k_total)
     phi = _rigid_rotation(k_total)
     balance = speed
     if phi.shape[1]:  # balance the torques on the model's own free rotation (phi . f = 0)
