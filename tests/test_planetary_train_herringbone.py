@@ -45,7 +45,7 @@ def _data(n, stagger=0.0, **stage):
         st[m] = {**st[m], "support": {**st[m]["support"], "axial_N_per_m": "free" if k == 0.0 else k}}
     st["planets"] = {**st["planets"], "bearing_axial_N_per_m": K_PZ}
     st.update(name="h", kind="herringbone", base_helix_angle_deg=BETA, stagger_mm=stagger, **stage)
-    return {"name": "hb", "load": {"input_stations": ["h.sun"], "output_stations": ["h.carrier"],
+    return {"name": "hb", "gravity_m_s2": 0.0, "load": {"input_stations": ["h.sun"], "output_stations": ["h.carrier"],
                                    "input_torque_Nm": 0.0}, "planetary": [st]}
 
 
@@ -109,7 +109,8 @@ def test_stagger_phase_of_helix_two():
 
 
 def test_preset_statics_share_equally_and_cancel_the_thrust():
-    cfg = load_train("planetary")
+    """Without gravity (the preset's planets weigh 51 N each, which the sharing would feel)."""
+    cfg = parse_train({**load_train("planetary").model_dump(), "gravity_m_s2": 0.0})
     spec = build_train(cfg)
     eq = static_equilibrium(spec)
     assert eq.success, eq.message
@@ -139,3 +140,14 @@ def test_kernel_rhs_equals_numpy_forces_herringbone():
             q, v = y[:n, k:k + 1], y[n:, k:k + 1]
             a = (spec.external_force(np.array([psi])) - spec.dynamic_force(np.array([psi]), q, v))[:, 0] / spec.mass
             np.testing.assert_allclose(got[n:, k], a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+
+
+def test_gravity_on_the_stage():
+    """Gravity along -y: the bodies' weights (sum m g) are carried by the ring's and carrier's lateral supports
+    (the sun floats): their spring forces k y sum to the weight (statics by hand)."""
+    spec = build_train(load_train("planetary"))
+    eq = static_equilibrium(spec)
+    assert eq.success, eq.message
+    weight = 9.81 * (3.502 + 14.11 + 12.0 + 3 * 5.234)
+    y = {b: eq.q[spec.dof_names.index(f"stage1.{b}.y")] * spec.scales.length for b in ("ring", "carrier")}
+    assert -1e9 * (y["ring"] + y["carrier"]) == pytest.approx(weight, rel=1e-9)

@@ -21,8 +21,9 @@ its free rotation has theta_s / theta_c = r_c (cos alpha_s + cos alpha_r) / r_s 
 numbers 1 + Z_r / Z_s); without a free rotation, T_out = -T_in w_in / w_out of Willis' speeds
 (:func:`herringbone.model.elements.loads.torque_vectors`).
 The equations of motion are those of a stationary carrier frame (Lin and Parker's Omega_c = 0: no
-gyroscopic or centripetal terms) and have no gravity on the stage's bodies (gravity turns in the
-carrier frame); the mesh excitation runs at the mesh frequency of the configured speed.
+gyroscopic or centripetal terms), and gravity acts along -y of that frame at its reference position
+(``gravity_m_s2``, as on a parallel-axis train; with the carrier turning it would turn with it, the
+same approximation); the mesh excitation runs at the mesh frequency of the configured speed.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from ...config.train import TrainConfig
 from ...errors import ConfigError
 from ..elements import helical_mesh, planet_bearing
 from ..elements.linear import LinearElement, linear_table
-from ..elements.loads import torque_vectors
+from ..elements.loads import gravity_vector, torque_vectors
 from ..elements.planet_bearing import LineElement
 from ..mesh_stiffness import RectangularMeshStiffness
 from ..spec import DynamicsSpec, Scales
@@ -285,7 +286,7 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
                           "member_speed": speed_m, "mesh_teeth_speed": teeth_speed}}
     return DynamicsSpec(
         name=cfg.name, topology=topo, mass=topo.masses * S**2 / m_e, linear=linear,
-        families=families, f_const=t_mean * S / (k_ref * L), f_fluct=t_fluct * S / (k_ref * L),
+        families=families, f_const=(t_mean + gravity_vector(topo, cfg.gravity_m_s2)) * S / (k_ref * L), f_fluct=t_fluct * S / (k_ref * L),
         fluct_ratio=float(ld.fluctuation_frequency_ratio), omega=omega_m / omega_n, scales=scales,
         rigid_modes=phi, info=info)
 
