@@ -138,3 +138,36 @@ def test_mesh_phases_of_the_stiffness_waves_and_errors():
             np.testing.assert_allclose(kap[e], wave.series(psi / (2 * np.pi), 7), rtol=1e-12)
             np.testing.assert_allclose(te[e] * spec.scales.length, 1.5e-6 * np.sin(psi - 2 * np.pi * gamma),
                                        rtol=0, atol=1e-18)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5])
+def test_mesh_phasing_suppression_on_the_trains_parametric_excitation(n):
+    """Harmonic l of every mesh's stiffness wave times its static deflection (the parametric forcing of the
+    loaded stage) excites rotational modes only if l Z_s / N is an integer, translational modes only if
+    (l Z_s +- 1) / N is, planet modes otherwise (Parker and Lin 2004, the published rule in integer arithmetic
+    of :mod:`herringbone.model.planetary.phasing`); here the forcing comes from the train's elements (their G,
+    their phased waves) and the modes from the train, each group classified (Z_s = 26)."""
+    from herringbone.model.planetary.phasing import (planet_modes_excited, rotational_excited,
+                                                     translational_excited)
+
+    cfg = parse_train(train_data(n, torque=150.0, stiffness_variation=0.4, fourier_order=2 * n))
+    spec = build_train(cfg)
+    eq = static_equilibrium(spec)
+    modes = modal_analysis(spec, eq)
+    classes = classify_modes(spec, cfg.planetary[0], modes.frequency_hz, modes.shapes)
+    blk = spec.families["helical_mesh"]
+    delta = eq.outputs["helical_mesh"]["mesh_deflection"]
+    groups = [g for g in frequency_groups(modes.frequency_hz, 1e-6) if modes.frequency_hz[g[0]] > 1e-3]
+    for ell in range(1, 2 * n + 1):
+        force = np.zeros(spec.n_dof, dtype=complex)
+        for h in range(len(blk)):
+            amp = (blk.per_point["kap_a"][h, ell - 1] - 1j * blk.per_point["kap_b"][h, ell - 1]) * delta[h]
+            np.add.at(force, blk.dof[h], blk.per_point["g"][h] * amp)
+        modal = {cls: 0.0 for cls in ("rotational", "translational", "planet")}
+        for g in groups:
+            modal[classes[g[0]]] = max(modal[classes[g[0]]], np.linalg.norm(modes.shapes[:, g].T @ force))
+        scale = max(modal.values())
+        assert scale > 0.0
+        for cls, rule in (("rotational", rotational_excited), ("translational", translational_excited),
+                          ("planet", planet_modes_excited)):
+            assert (modal[cls] > 1e-9 * scale) == rule(ell, 26, n), (ell, cls, modal)
