@@ -67,6 +67,22 @@ def test_modes_equal_lin_parker(n):
     np.testing.assert_allclose(groups, sorted(pub["rot"] + pub["tra"] + pub["pla"]), rtol=4e-4, atol=0.05)
 
 
+def test_floating_sun_and_grounded_ring():
+    """A floating sun (no lateral support) and a ring grounded in every direction (its DOFs removed in both
+    models): the train's frequencies equal the Lin-Parker model's, N = 4."""
+    d = train_data(4)
+    st = d["planetary"][0]
+    st["sun"] = {**st["sun"], "support": {"translational_N_per_m": "free", "torsional_Nm_per_rad": "free"}}
+    st["ring"] = {**st["ring"], "support": {"translational_N_per_m": "grounded", "torsional_Nm_per_rad": "grounded"}}
+    cfg = parse_train(d)
+    spec = build_train(cfg)
+    assert not any(name.startswith("s.ring.") for name in spec.dof_names) and spec.n_dof == 3 * 7 - 3
+    f = _linear_frequencies(spec)
+    ref = natural_modes(cfg.planetary[0]).frequencies_Hz
+    assert f[0] < 1e-3 and ref[0] < 1e-3
+    np.testing.assert_allclose(f[1:], ref[1:], rtol=1e-9)
+
+
 def test_preset_is_the_benchmark():
     """planetary-spur: Table 2 for N = 3 (rotational simple, translational in pairs)."""
     spec = build_train(load_train("planetary-spur"))
