@@ -37,8 +37,8 @@ TEETH = {"sun": 26, "ring": 94, "planet": 34}   # Z_s + Z_r = 120: assembles for
 def train_data(n_planets: int, torque: float = 0.0, **stage) -> dict:
     """A train of the Lin-Parker stage (Table 1), sun input, carrier output, ring held, no gravity."""
     st = {"name": "s", **lin_parker_data(n_planets, teeth=TEETH), **stage}
-    return {"name": f"lp{n_planets}", "gravity_m_s2": 0.0, "load": {"input_stations": ["s.sun"], "output_stations": ["s.carrier"],
-                                               "input_torque_Nm": torque},
+    return {"name": f"lp{n_planets}", "gravity_m_s2": 0.0,
+            "load": {"input_stations": ["s.sun"], "output_stations": ["s.carrier"], "input_torque_Nm": torque},
             "planetary": [st]}
 
 

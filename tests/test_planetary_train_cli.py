@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from herringbone.cli import app
@@ -39,6 +40,7 @@ def test_cli_modes_are_the_benchmark():
     assert r.exit_code == 0 and "18 DOFs" in r.output and "input speed 3000 rpm" in r.output, r.output
 
 
+@pytest.mark.slow  # the first run of this family set compiles the RK4 loop (60-110 s); later runs 1 s
 def test_simulation_from_the_static_equilibrium_stays_there():
     """No stiffness wave, no TE: the loaded equilibrium is a fixed point of the kernel; mesh forces T_s / (N r_s)."""
     run = load_run("planetary-spur", {"planetary.stage1.stiffness_variation": 0.0,
@@ -53,7 +55,8 @@ def test_simulation_from_the_static_equilibrium_stays_there():
 
 
 def test_cli_modes_of_the_herringbone_preset():
-    """planetary: 4 (N + 3) - 1 = 23 modes (the ring held in rotation), one rigid; every helix's energy share reported."""
+    """planetary: 4 (N + 3) - 1 = 23 modes (the ring held in rotation), one rigid; every helix's energy share
+    reported."""
     r = runner.invoke(app, ["modes", "planetary", "--json"])
     assert r.exit_code == 0, r.output
     data = json.loads(r.stdout)

@@ -286,7 +286,8 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
                           "member_speed": speed_m, "mesh_teeth_speed": teeth_speed}}
     return DynamicsSpec(
         name=cfg.name, topology=topo, mass=topo.masses * S**2 / m_e, linear=linear,
-        families=families, f_const=(t_mean + gravity_vector(topo, cfg.gravity_m_s2)) * S / (k_ref * L), f_fluct=t_fluct * S / (k_ref * L),
+        families=families, f_const=(t_mean + gravity_vector(topo, cfg.gravity_m_s2)) * S / (k_ref * L),
+        f_fluct=t_fluct * S / (k_ref * L),
         fluct_ratio=float(ld.fluctuation_frequency_ratio), omega=omega_m / omega_n, scales=scales,
         rigid_modes=phi, info=info)
 
