@@ -38,6 +38,17 @@ def test_cli_modes_are_the_benchmark():
     assert sorted(data["helices"]) == sorted(f"stage1.{c}-p{k}" for c in ("sun", "ring") for k in (1, 2, 3))
     r = runner.invoke(app, ["config", "check", "planetary-spur"])
     assert r.exit_code == 0 and "18 DOFs" in r.output and "input speed 3000 rpm" in r.output, r.output
+    r = runner.invoke(app, ["stiffness", "planetary-spur"])  # ISO 6336 report: parallel-axis meshes only
+    assert r.exit_code == 2 and "is a planetary stage" in r.output and "Traceback" not in r.output, r.output
+
+
+@pytest.mark.slow  # compiles the RK4 loop of the family set on its first run
+def test_cli_response_runs(tmp_path):
+    """``response`` on planetary-spur: every mesh stays in contact at 200 N m (static deflection 3.4 um beyond a
+    5 um half backlash against a 1 um TE), so the steady motion is periodic at the mesh period (P1)."""
+    r = runner.invoke(app, ["response", "planetary-spur", "-o", str(tmp_path), "--recorded", "20"])
+    assert r.exit_code == 0, r.output
+    assert "motion P1" in r.output and "separation" in r.output and (tmp_path / "response.nc").is_file()
 
 
 @pytest.mark.slow  # the first run of this family set compiles the RK4 loop (60-110 s); later runs 1 s

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+from ..errors import ConfigError
 from .geometry import ValidityWarning
 from .iso6336 import specific_load_warnings
 from .mesh_stiffness import normal_line_factor
@@ -174,6 +175,10 @@ def stiffness_report(spec: DynamicsSpec) -> dict[str, list[tuple[str, float, str
         degrees, ISO stiffness per unit face width in N/(mm um), mesh stiffness per helix in N/m,
         times in s; ``_line<i>`` keys are the i-th helix of the mesh.
     """
+    if "planetary" in spec.info:
+        raise ConfigError([f"train '{spec.name}' is a planetary stage: the ISO 6336 stiffness report covers "
+                           "parallel-axis meshes; a stage's mean mesh stiffnesses are given "
+                           f"(planetary.{spec.info['planetary']['stage']}.meshes, docs/planetary.md)"])
     meshes = spec.info["meshes"]
     out: dict[str, list] = {}
     for name, rec in meshes.items():
