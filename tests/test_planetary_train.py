@@ -22,7 +22,8 @@ from herringbone.config.train import load_train, parse_train
 from herringbone.model.elements import helical_mesh
 from herringbone.model.mesh_stiffness import RectangularMeshStiffness
 from herringbone.model.planetary import natural_modes
-from herringbone.model.planetary.train_stage import classify_modes
+from herringbone.model.planetary.load_sharing import static_load_sharing
+from herringbone.model.planetary.train_stage import classify_modes, stage_loads
 from herringbone.model.planetary.modes import frequency_groups
 from herringbone.model.train import build_train
 from herringbone.systems.train_batch import train_batch
@@ -187,3 +188,43 @@ def test_mesh_phasing_suppression_on_the_trains_parametric_excitation(n):
         for cls, rule in (("rotational", rotational_excited), ("translational", translational_excited),
                           ("planet", planet_modes_excited)):
             assert (modal[cls] > 1e-9 * scale) == rule(ell, 26, n), (ell, cls, modal)
+
+
+@pytest.mark.parametrize("n", [3, 4])
+def test_pin_errors_against_the_static_load_sharing(n):
+    """Planet pin position errors: the train's static mesh and bearing forces equal those of
+    :func:`static_load_sharing` (tests/planetary/test_load_sharing.py checks it against closed forms), with the
+    carrier held by a torsional spring so that both models have one equilibrium; no torque, no gravity, no
+    backlash (linear, both flanks)."""
+    errors = [(5.0, -3.0), (0.0, 8.0), (-2.0, 0.0), (1.0, 1.0)][:n]
+    d = train_data(n, pin_errors_um=errors)
+    st = d["planetary"][0]
+    st["carrier"] = {**st["carrier"], "support": {**st["carrier"]["support"], "torsional_Nm_per_rad": 2e6}}
+    cfg = parse_train(d)
+    spec = build_train(cfg)
+    assert spec.rigid_modes.shape[1] == 0
+    eq = static_equilibrium(spec)
+    got = stage_loads(spec, eq.q)
+    ref = static_load_sharing(cfg.planetary[0], 0.0, np.array(errors) * 1e-6)
+    scale = np.abs(ref.sun_mesh_N).max()
+    for a, b in ((got.sun_mesh_N, ref.sun_mesh_N), (got.ring_mesh_N, ref.ring_mesh_N),
+                 (got.bearing_N[:, 0], ref.bearing_radial_N), (got.bearing_N[:, 1], ref.bearing_tangential_N)):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * scale)
+    assert scale > 10.0  # micrometre errors: mesh forces of tens of newtons
+
+
+def test_sharing_factor_under_load_with_a_pin_error():
+    """Under a sun torque and a 10 um tangential pin error of planet 1: mesh forces and sharing factors equal
+    static_load_sharing's. The train also applies the balancing output torque to the carrier, which
+    static_load_sharing leaves to the supports; a very stiff torsional carrier spring (1e12 N m/rad) makes
+    that torque's effect on the meshes vanish (below 1e-6)."""
+    d = train_data(3, torque=120.0, pin_errors_um=[(0.0, 10.0), (0.0, 0.0), (0.0, 0.0)])
+    st = d["planetary"][0]
+    st["carrier"] = {**st["carrier"], "support": {**st["carrier"]["support"], "torsional_Nm_per_rad": 1e12}}
+    cfg = parse_train(d)
+    spec = build_train(cfg)
+    got = stage_loads(spec, static_equilibrium(spec).q)
+    ref = static_load_sharing(cfg.planetary[0], 120.0, np.array([(0.0, 10e-6), (0.0, 0.0), (0.0, 0.0)]))
+    np.testing.assert_allclose(got.sun_mesh_N, ref.sun_mesh_N, rtol=1e-6)
+    np.testing.assert_allclose(got.sharing_factor, ref.sharing_factor, rtol=1e-6)
+    assert abs(got.sharing_factor[0] - 1.0) > 0.05  # the error is felt

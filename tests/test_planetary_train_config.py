@@ -99,3 +99,8 @@ def test_a_stage_without_any_lateral_support():
                                                                     "translational_N_per_m": "free"}}
     text = _refused(d, "planetary.s: the whole stage translates freely along x", "support.translational_N_per_m")
     assert "along y" not in text  # one line for the lateral plane
+
+
+def test_pin_errors_one_pair_per_planet():
+    _refused(_with(pin_errors_um=[(1.0, 0.0)]), "pin_errors_um has 1 entries", "each of the 3 planets")
+    _refused(_with(pin_errors_um=[(1.0, 0.0), (0.0, 2000.0), (0.0, 0.0)]), "must lie in [-1000, 1000] um")

@@ -300,6 +300,9 @@ class PlanetarySpec(PlanetaryStage):
                                    description="sinusoidal transmission error e of every mesh [um], at its mesh phase")
     bearing_damping_ratio: float | None = Field(
         None, ge=0.0, le=2.0, description="planet bearings c = 2 zeta sqrt(k_p m_p); omit for structural_damping_ratio")
+    pin_errors_um: list[tuple[float, float]] | None = Field(
+        None, description="per planet, (radial outward, tangential counter-clockwise) position error of its pin "
+                          "on the carrier [um], each within [-1000, 1000]; omit for none")
 
     @model_validator(mode="after")
     def _waves(self):
@@ -326,6 +329,12 @@ class PlanetarySpec(PlanetaryStage):
                 problems.append(
                     f"stiffness_variation = {self.stiffness_variation} with {which}_contact_ratio = {eps} gives a "
                     f"non-positive single-contact stiffness: stiffness_variation * (eps - floor(eps)) must be < 1")
+        if self.pin_errors_um is not None:
+            if len(self.pin_errors_um) != self.n_planets:
+                problems.append(f"pin_errors_um has {len(self.pin_errors_um)} entries: give (radial, tangential) "
+                                f"for each of the {self.n_planets} planets")
+            elif any(abs(e) > 1000.0 for pair in self.pin_errors_um for e in pair):
+                problems.append(f"pin_errors_um = {self.pin_errors_um}: each must lie in [-1000, 1000] um")
         if problems:
             raise ValueError("\n".join(problems))
         return self

@@ -79,6 +79,9 @@ class LineElement:
         [m].
     te_phase : float
         [rad].
+    static_error : float
+        e0 [m] of delta = G q - e0: a planet pin's position error along the bearing's line (radial outward,
+        tangential counter-clockwise), 0 for a mesh.
     """
 
     name: str
@@ -91,6 +94,7 @@ class LineElement:
     half_backlash: float = 0.0
     te_amplitude: float = 0.0
     te_phase: float = 0.0
+    static_error: float = 0.0
 
 
 def build(elements: list[LineElement], topology, k_ref: float, c_ref: float, length: float,
@@ -128,7 +132,7 @@ def build(elements: list[LineElement], topology, k_ref: float, c_ref: float, len
             "g": g, "kap0": np.array([e.mean_stiffness / k_ref for e in elements]), "kap_a": kap_a, "kap_b": kap_b,
             "c": np.array([e.damping / c_ref for e in elements]),
             "b": np.array([e.half_backlash / length for e in elements]),
-            "te_amp": np.array([e.te_amplitude / length for e in elements]), "e0": np.zeros(n),
+            "te_amp": np.array([e.te_amplitude / length for e in elements]), "e0": np.array([e.static_error / length for e in elements]),
             "te_a": np.zeros((n, 0)), "te_b": np.zeros((n, 0)),
         },
         shared={

@@ -29,6 +29,7 @@ same approximation); the mesh excitation runs at the mesh frequency of the confi
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -45,7 +46,8 @@ from ..topology import Node, Topology
 from .phasing import mesh_phases
 
 __all__ = ["build_planetary_stage", "stage_speeds", "stage_topology", "line_elements", "stage_wave",
-           "lin_parker_coordinates", "classify_modes", "stagger_phase"]
+           "lin_parker_coordinates", "classify_modes", "stagger_phase",
+           "StageLoads", "stage_loads"]
 
 
 def stage_speeds(p: PlanetarySpec, input_member: str, output_member: str) -> dict[str, float]:
@@ -160,11 +162,13 @@ def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: fl
                     half_backlash=p.half_backlash_um * 1e-6, te_amplitude=p.te_amplitude_um * 1e-6,
                     te_phase=-2.0 * math.pi * gam))
         s, c = math.sin(psi), math.cos(psi)
-        for kind, items in (("bearing_radial", ((pl, "x", c), (pl, "y", s), (car, "x", -c), (car, "y", -s))),
-                            ("bearing_tangential", ((pl, "x", -s), (pl, "y", c), (car, "x", s), (car, "y", -c),
-                                                    (car, "theta", -r["carrier"])))):
+        err = (0.0, 0.0) if p.pin_errors_um is None else p.pin_errors_um[k]
+        for kind, items, e in (("bearing_radial", ((pl, "x", c), (pl, "y", s), (car, "x", -c), (car, "y", -s)), err[0]),
+                               ("bearing_tangential", ((pl, "x", -s), (pl, "y", c), (car, "x", s), (car, "y", -c),
+                                                       (car, "theta", -r["carrier"])), err[1])):
             out.append(LineElement(name=f"{car}-{tag}.{kind.split('_')[1]}", kind=kind, terms=terms(*items),
-                                   mean_stiffness=p.planets.bearing_N_per_m, wave=None, fourier_order=0, damping=c_b))
+                                   mean_stiffness=p.planets.bearing_N_per_m, wave=None, fourier_order=0, damping=c_b,
+                                   static_error=e * 1e-6))
     return out
 
 
@@ -339,3 +343,46 @@ def classify_modes(spec: DynamicsSpec, p: PlanetarySpec, frequency_hz: np.ndarra
         for i in grp:
             out[i] = c
     return out
+
+
+@dataclass(frozen=True)
+class StageLoads:
+    """Static loads of a stage's elements in planetary terms (SI), per planet in the order p1 .. pN.
+
+    Attributes
+    ----------
+    sun_mesh_N, ring_mesh_N : ndarray (N,)
+        Mesh force along the normal lines, summed over a mesh's helices [N] (compression positive).
+    sharing_factor : ndarray (N,)
+        N F_sn / sum_m F_sm, the load-sharing factor of each planet at the sun.
+    bearing_N : ndarray (N, 2)
+        Planet bearing spring force, radial (outward) and tangential (counter-clockwise) [N]: k_p times the
+        planet's displacement from its pin (the pin pushes the planet with minus this).
+    """
+
+    sun_mesh_N: np.ndarray
+    ring_mesh_N: np.ndarray
+    sharing_factor: np.ndarray
+    bearing_N: np.ndarray
+
+
+def stage_loads(spec: DynamicsSpec, q: np.ndarray) -> StageLoads:
+    """The mesh and bearing forces and the load-sharing factors of the stage at the static state ``q`` (n_dof,)."""
+    from ..elements import planet_bearing as pb
+
+    p_name = spec.info["planetary"]["stage"]
+    mesh = spec.families[helical_mesh.FAMILY]
+    brg = spec.families[pb.FAMILY]
+    fm = helical_mesh.observe(mesh, q)["mesh_force"] * spec.scales.force
+    fb = pb.observe(brg, q)["force"] * spec.scales.force
+    local = [n[len(p_name) + 1:].split(".")[0] for n in mesh.names]  # "sun-p1" of "<stage>.sun-p1[.h]"
+    planets = sorted({n.split("-")[1] for n in local}, key=lambda t: int(t[1:]))
+
+    def total(member, tag):
+        return sum(f for n, f in zip(local, fm) if n == f"{member}-{tag}")
+
+    sun = np.array([total("sun", t) for t in planets])
+    ring = np.array([total("ring", t) for t in planets])
+    bearing = np.array([[fb[brg.names.index(f"{p_name}.carrier-{t}.{d}")] for d in ("radial", "tangential")]
+                        for t in planets])
+    return StageLoads(sun, ring, len(sun) * sun / sun.sum(), bearing)
