@@ -104,3 +104,9 @@ def test_a_stage_without_any_lateral_support():
 def test_pin_errors_one_pair_per_planet():
     _refused(_with(pin_errors_um=[(1.0, 0.0)]), "pin_errors_um has 1 entries", "each of the 3 planets")
     _refused(_with(pin_errors_um=[(1.0, 0.0), (0.0, 2000.0), (0.0, 0.0)]), "must lie in [-1000, 1000] um")
+
+
+def test_scaling_of_a_train_without_meshes_is_refused():
+    d = train_data(3)
+    d["scaling"] = {"stiffness_N_per_m": 1e8}
+    _refused(d, "scaling.stiffness_N_per_m = 100000000.0", "sun-planet mesh")

@@ -531,6 +531,10 @@ class TrainConfig(_Spec):
                             f"output members among {', '.join(p.central_members.values())})")
             return
         central = {v: k for k, v in p.central_members.items()}
+        for fld in ("stiffness_N_per_m", "mass_kg"):
+            if getattr(self.scaling, fld) is not None:
+                problems.append(f"scaling.{fld} = {getattr(self.scaling, fld)}: a planetary stage's scales come from "
+                                "its sun-planet mesh (k_ref its mean stiffness, m_e of sun and planet); omit it")
         others = [b.name for b in (*self.ball_bearings, *self.roller_bearings, *self.journal_bearings)]
         if others:
             problems.append(f"planetary.{p.name}: rolling and journal bearings on a planetary stage's bodies are not "
