@@ -90,7 +90,9 @@ def train_order_reference(spec, lines, *, frozen_cage: bool) -> OrderReference:
     sc = spec.scales
     helices = spec.info.get("helices") or []
     teeth_speed = 1.0  # build_train's reference without a mesh
-    if helices:
+    if "planetary" in spec.info:  # a planetary stage: its mesh frequency per unit input speed
+        teeth_speed = spec.info["planetary"]["mesh_teeth_speed"]
+    elif helices:
         h = helices[0]
         shaft = spec.topology.node_by_name[h.driver].shaft
         teeth_speed = h.geometry.z1 * spec.info["shaft_speed"][shaft] / h.frequency_ratio

@@ -306,6 +306,9 @@ def speed_sweep(
         _save(res.plot_bearing_order_map(name), output / f"bearing_order_map_{_file_part(name)}")
     for m in res.meshes:
         kv = ds.kv_mesh.sel(direction="up", mesh=m)
+        if "iso_kv" not in ds:
+            out.print(f"mesh {m}: largest K_v {float(kv.max()):.4g} at {res.peak_speed(m):.0f} rpm", soft_wrap=True)
+            continue
         iso = ds.iso_kv.sel(mesh=m)
         line = float(ds.iso_line_load.sel(mesh=m))
         low = bool(ds.iso_low_load.sel(mesh=m))
@@ -314,6 +317,8 @@ def speed_sweep(
         out.print(f"mesh {m}: largest K_v {float(kv.max()):.4g} at {res.peak_speed(m):.0f} rpm; ISO 6336-1 n_E1 = "
                   f"{float(ds.iso_n_E1.sel(mesh=m)):.0f} rpm, largest ISO K_v {float(iso.max()):.4g}{note}",
                   soft_wrap=True)
+    if "iso_kv" not in ds:
+        out.print(f"no ISO 6336 K_v: {ds.attrs.get('iso_not_computed', '')}", soft_wrap=True)
     out.print(f"[green]wrote {output}/speed_sweep.nc and {6 + len(bearings)} figures (PNG and SVG)[/]")
     if attrs["interrupted"]:
         done = ds.computed.values

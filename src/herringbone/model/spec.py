@@ -19,7 +19,7 @@ from .elements.base import FamilyBlock
 from .elements.linear import LinearTable
 from .topology import Topology
 
-__all__ = ["Scales", "DynamicsSpec"]
+__all__ = ["Scales", "DynamicsSpec", "reported_bearings"]
 
 
 @dataclass(frozen=True)
@@ -192,3 +192,12 @@ class DynamicsSpec:
         """Physical coordinates [m, rad] of dimensionless ``q`` (n, ...)."""
         s = (self.scales.length * self.topology.scale).reshape((-1,) + (1,) * (np.ndim(q) - 1))
         return np.asarray(q) * s
+
+
+def reported_bearings(spec: DynamicsSpec, family: str, outputs: dict) -> tuple[str, ...]:
+    """Names of the bearings whose reactions ``outputs`` (the family's part of
+    :meth:`DynamicsSpec.observe_dynamic`) report in ``bearing_force``: the family's ``bearing_names`` where it
+    gives them (a family whose elements are parts of bearings, such as the radial and tangential springs of a
+    planet bearing), else its elements' names."""
+    return tuple(outputs.get("bearing_names", spec.families[family].names))
+

@@ -43,11 +43,15 @@ def plot_dynamic_factor(ds: xr.Dataset, *, mesh=None, ax=None):
     if ax is None:
         fig, ax = plt.subplots(figsize=(9, 5), constrained_layout=True)
     meshes = [mesh] if mesh is not None else list(ds.mesh.values)
-    _iso_ranges(ax, ds, meshes[0])
+    iso = "iso_kv" in ds  # not for a planetary stage (no ISO gear geometry: attrs iso_not_computed)
+    if iso:
+        _iso_ranges(ax, ds, meshes[0])
     for m in meshes:
         for d in ds.direction.values:
             ax.plot(ds.rpm.values, ds.kv_mesh.sel(direction=d, mesh=m).values, _DIRECTION_STYLE.get(str(d), "-"),
                     lw=1.5, label=f"model K_v {m} ({d})")
+        if not iso:
+            continue
         ax.plot(ds.rpm.values, ds.iso_kv.sel(mesh=m).values, "k-.", lw=1.2, label=f"ISO 6336-1 method B {m}")
         if "iso_kv_formula" in ds and not np.allclose(ds.iso_kv_formula.sel(mesh=m).values,
                                                       ds.iso_kv.sel(mesh=m).values, equal_nan=True):
@@ -66,7 +70,7 @@ def plot_dynamic_factor(ds: xr.Dataset, *, mesh=None, ax=None):
     torque = ds.attrs.get("input_torque_Nm", float("nan"))
     ax.set_title(f"{ds.attrs.get('train', '')}: dynamic factor at {torque:.4g} N m")
     ax.legend(fontsize=7, loc="upper left")
-    text = iso_inputs_text(ds, meshes[0])
+    text = iso_inputs_text(ds, meshes[0]) if iso else f"no ISO 6336 K_v: {ds.attrs.get('iso_not_computed', '')}"
     if text:
         ax.text(0.99, 0.99, text, transform=ax.transAxes, ha="right", va="top", fontsize=7, family="monospace",
                 bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"})

@@ -41,6 +41,8 @@ def order_lines(run, spec, mesh_harmonics: int = 3) -> list[tuple[str, str, floa
     Kinds: ``mesh`` (name ``<mesh> x<k>``), ``shaft``, ``cage``, ``ball_pass_outer``, ``ball_pass_inner``
     (name ``<bearing> FTF`` ...).
     """
+    if "planetary" in spec.info:
+        return _planetary_lines(spec, mesh_harmonics)
     speed = spec.info["shaft_speed"]
     shaft_of = run.train.station_shaft()
     lines = []
@@ -60,6 +62,16 @@ def order_lines(run, spec, mesh_harmonics: int = 3) -> list[tuple[str, str, floa
         o = bearing_orders(geom)
         lines += [(f"{name} FTF", "cage", o.cage * s), (f"{name} BPFO", "ball_pass_outer", o.ball_pass_outer * s),
                   (f"{name} BPFI", "ball_pass_inner", o.ball_pass_inner * s)]
+    return lines
+
+
+def _planetary_lines(spec, mesh_harmonics: int) -> list[tuple[str, str, float]]:
+    """The order lines of a planetary stage: its mesh frequency Z_s |w_s - w_c| (every sun-planet and ring-planet
+    mesh of the stage meshes at it) and its harmonics, and the speed of every rotating central member, all per
+    revolution of the input member (the speeds of :func:`herringbone.model.planetary.train_stage.stage_speeds`)."""
+    pl = spec.info["planetary"]
+    lines = [(f"{pl['stage']} mesh x{k}", "mesh", k * pl["mesh_teeth_speed"]) for k in range(1, mesh_harmonics + 1)]
+    lines += [(f"{pl['stage']}.{m}", "shaft", abs(w)) for m, w in pl["member_speed"].items() if w != 0.0]
     return lines
 
 

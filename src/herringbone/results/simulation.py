@@ -23,7 +23,7 @@ from ..config.run import RunConfig, as_run_config
 from ..errors import ConfigError, SimulationDiverged
 from ..integrate.fixed_step import ProgressCallback, Trajectory, integrate_dop853, integrate_rk4
 from ..model.elements import helical_mesh
-from ..model.spec import DynamicsSpec
+from ..model.spec import DynamicsSpec, reported_bearings
 from ..systems.train_batch import train_batch
 from ..systems.train_statics import TrainEquilibrium, static_equilibrium
 
@@ -104,8 +104,9 @@ def _bearing_variables(spec: DynamicsSpec, outputs) -> tuple[dict, list[str], li
     for fam, out in outputs.items():
         if "bearing_force" in out:
             forces.append(out["bearing_force"])
-            names.extend(spec.families[fam].names)
-            kinds.extend([fam] * len(spec.families[fam]))
+            reported = reported_bearings(spec, fam, out)
+            names.extend(reported)
+            kinds.extend([fam] * len(reported))
     if not forces:
         return {}, [], []
     f = np.concatenate(forces, axis=0)  # (n_brg, 2, N)

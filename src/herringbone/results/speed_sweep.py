@@ -64,6 +64,7 @@ from ..errors import ConfigError
 from ..integrate.fixed_step import ProgressCallback
 from ..model.dynamic_factor import GearAccuracy, iso_dynamic_factor_sweep
 from ..model.elements import ball_bearing, helical_mesh, roller_bearing, rolling
+from ..model.spec import reported_bearings
 from ..systems.train_statics import static_equilibrium
 from .base import DatasetResult
 from .bifurcation import sweep_dataset, sweep_train
@@ -96,7 +97,7 @@ def _bearings(spec) -> list[tuple[str, int, str]]:
         probe = spec.observe_dynamic(np.zeros(1), np.zeros((spec.n_dof, 1)), np.zeros((spec.n_dof, 1)))
         for fam, o in probe.items():
             if "bearing_force" in o:
-                out += [(fam, k, n) for k, n in enumerate(spec.families[fam].names)]
+                out += [(fam, k, n) for k, n in enumerate(reported_bearings(spec, fam, o))]
         _BEARINGS[key] = out
     return list(_BEARINGS[key])
 
@@ -343,7 +344,11 @@ def _check_steps(build, values: np.ndarray, spp: int) -> None:
 def _iso(run, spec, meshes: list[str], rpm: np.ndarray, accuracy: GearAccuracy | None,
          application_factor: float = 1.0) -> tuple[dict, dict]:
     """ISO 6336-1 method B K_v of every mesh at input speeds ``rpm``: variables (rpm, mesh) and (mesh), and the
-    dataset attributes that record the accuracy, material and K_A used."""
+    dataset attributes that record the accuracy, material and K_A used. A planetary stage's meshes carry no ISO
+    gear geometry (they are given by base radii and stiffnesses): no ISO variables, the reason in the attributes."""
+    if "planetary" in spec.info:
+        return {}, {"iso_not_computed": "a planetary stage's meshes are given by base radii and mesh stiffnesses, "
+                                        "without the ISO 6336 gear geometry method B needs"}
     speed = spec.info["shaft_speed"]
     shaft_of = run.train.station_shaft()
     t_in = spec.info.get("input_torque")

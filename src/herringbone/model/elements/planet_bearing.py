@@ -160,6 +160,21 @@ def observe(block: FamilyBlock, q: np.ndarray) -> dict:
 
 
 def observe_dynamic(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: np.ndarray, omega) -> dict:
-    """Dynamic ``deflection`` (G q) and ``force`` (k delta + c delta') of every bearing, (n, N) each."""
+    """Dynamic ``deflection`` (G q) and ``force`` (k delta + c delta') of every element, (n, N) each, and the
+    ``bearing_force`` (n_bearing, 2, N) of every planet bearing with its ``bearing_names``.
+
+    A planet bearing is a radial and a tangential element (:data:`KINDS`); its reaction, the force the planet
+    exerts on its pin (x, y in the carrier frame, dimensionless per k_ref L), is the sum over the two of
+    F g_xy, with g_xy the element's G entries on the planet's x and y (its first two terms: a planet is never
+    grounded). The bearing is named as its elements without the ``.radial`` suffix."""
     out = helical_mesh.observe_dynamic(block, psi, q, v, omega)
-    return {"deflection": out["mesh_deflection"], "force": out["mesh_force"]}
+    force = out["mesh_force"]
+    kind = block.shared["kind"]
+    radial = np.flatnonzero(kind == KINDS.index("bearing_radial"))
+    g = block.per_point["g"]
+    reaction = np.stack([force[k] * g[k, :2, None] + force[k + 1] * g[k + 1, :2, None] for k in radial])
+    names = tuple(block.names[k].removesuffix(".radial") for k in radial)
+    if np.any(kind[radial + 1] != KINDS.index("bearing_tangential")):
+        raise ValueError(f"planet bearing elements of {names} are not radial-tangential pairs")
+    return {"deflection": out["mesh_deflection"], "force": force, "bearing_force": reaction,
+            "bearing_names": names}

@@ -1,0 +1,65 @@
+"""A planetary stage through the engineering commands: planet bearing reactions, order lines, speed sweep.
+
+Sources: the planet's force balance by hand (sun and ring mesh forces F = T_s / (N r_bs) on each planet,
+along lines of action at -alpha and +alpha from its tangent, so their radial components cancel and the pin
+carries 2 F cos(alpha) tangentially); Willis' equation for the mesh frequency of a stage with the ring
+held, f_m = Z_s (n_s - n_c) = Z_s Z_r / (Z_s + Z_r) per revolution of the sun.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+from typer.testing import CliRunner
+
+from herringbone.cli import app
+from herringbone.config.run import load_run
+from herringbone.results.campbell import order_lines
+from herringbone.results.simulation import simulate
+from herringbone.systems.train_statics import static_equilibrium
+
+runner = CliRunner()
+# planetary-spur (Lin and Parker 1999, Table 1): sun input torque 200 N m, base radius 38.7 mm, three planets,
+# pressure angle 24.6 deg; teeth 26 / 94 (the preset's)
+T_S, R_BS, N, ALPHA, Z_S, Z_R = 200.0, 0.0387, 3, math.radians(24.6), 26, 94
+
+
+def test_planet_bearing_reactions_at_the_static_equilibrium_are_the_hand_balance():
+    spec = load_run("planetary-spur").spec()
+    eq = static_equilibrium(spec)
+    out = spec.observe_dynamic(np.zeros(1), eq.q[:, None], np.zeros((spec.n_dof, 1)))["planet_bearing"]
+    f = out["bearing_force"][:, :, 0] * spec.scales.force  # (planet, x/y) [N]
+    assert out["bearing_names"] == ("stage1.carrier-p1", "stage1.carrier-p2", "stage1.carrier-p3")
+    hand = 2.0 * T_S / (N * R_BS) * math.cos(ALPHA)  # 3132.6 N
+    np.testing.assert_allclose(np.hypot(*f.T), hand, rtol=1e-9)
+    psi = 2.0 * math.pi * np.arange(N) / N  # equally spaced planets from the x axis: tangential direction
+    tangential = -f[:, 0] * np.sin(psi) + f[:, 1] * np.cos(psi)
+    np.testing.assert_allclose(tangential, hand, rtol=1e-9)
+
+
+def test_simulate_reports_every_planet_bearing_and_the_stage_mesh_orders():
+    run = load_run("planetary-spur")
+    ds = simulate(run, transient_periods=10, recorded_periods=10).dataset
+    assert list(ds.bearing.values) == ["stage1.carrier-p1", "stage1.carrier-p2", "stage1.carrier-p3"]
+    mag = np.hypot(ds.bearing_force.sel(component="x"), ds.bearing_force.sel(component="y"))
+    # the mean reaction about the hand value (the TE and the stiffness wave make it fluctuate by a few %)
+    np.testing.assert_allclose(mag.mean("time").values, 2.0 * T_S / (N * R_BS) * math.cos(ALPHA), rtol=0.02)
+    lines = {name: (kind, o) for name, kind, o in order_lines(run, run.spec())}
+    assert lines["stage1 mesh x1"][0] == "mesh" and abs(lines["stage1 mesh x1"][1] - Z_S * Z_R / (Z_S + Z_R)) < 1e-12
+    assert abs(lines["stage1 mesh x2"][1] - 2 * Z_S * Z_R / (Z_S + Z_R)) < 1e-12
+    assert lines["stage1.sun"][0] == "shaft" and abs(lines["stage1.sun"][1] - 1.0) < 1e-12
+    assert abs(lines["stage1.carrier"][1] - Z_S / (Z_S + Z_R)) < 1e-12
+
+
+def test_speed_sweep_of_a_planetary_stage_runs_without_iso_and_says_why(tmp_path):
+    out = tmp_path / "ss"
+    r = runner.invoke(app, ["speed-sweep", "planetary-spur", "--rpm", "1000", "3000", "--points", "4",
+                            "--transient", "20", "--recorded", "8", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "no ISO 6336 K_v: a planetary stage's meshes" in r.output.replace("\n", " ")
+    ds = xr.open_dataset(out / "speed_sweep.nc")
+    assert "iso_kv" not in ds and "iso_not_computed" in ds.attrs
+    assert ds.sizes["bearing"] == 3 and np.all(ds.kv_mesh.values > 1.0)
+    ds.close()
