@@ -17,6 +17,7 @@ from rich.table import Table
 
 from .. import console
 from ..config import parse_overrides
+from ..config.run import builtin_names
 from ..console import progress_bar as _progress_bar
 from ..errors import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OUTPUT, EXIT_USER, ConfigError, HerringboneError
 
@@ -33,8 +34,8 @@ app.add_typer(config_app, name="config")
 _STDOUT, out, err = console.STDOUT, console.out, console.err
 log = logging.getLogger("herringbone")
 
-ConfigArg = Annotated[str, typer.Argument(help="TOML configuration file (flat or train), or a built-in name: paper, "
-                                                "reproduction, floating-pinion, single-helical, two-stage.")]
+ConfigArg = Annotated[str, typer.Argument(help="TOML configuration file (flat or train), or a built-in name: "
+                                                f"{', '.join(builtin_names())}.")]
 SetOpt = Annotated[
     Optional[list[str]],
     typer.Option("--set", "-s", help="Override a parameter, e.g. --set mesh.damping_ratio=0.1 (repeatable)."),

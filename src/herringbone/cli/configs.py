@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from ..config.run import builtin_names
 from .common import (
     config_app, ConfigArg, out, SetOpt, _config_name, _friendly, _load, _write_stdout
 )
@@ -17,8 +18,8 @@ from .common import (
 @config_app.command("show")
 @_friendly
 def config_show(
-    name: Annotated[str, typer.Argument(help="Built-in configuration (paper, reproduction, floating-pinion, single-helical, "
-                                             "two-stage) or a TOML file.")] = "paper",
+    name: Annotated[str, typer.Argument(help=f"Built-in configuration ({', '.join(builtin_names())}) or a TOML "
+                                             "file.")] = "paper",
     plain: Annotated[bool, typer.Option("--plain", help="Without the comments.")] = False,
     as_train: Annotated[bool, typer.Option("--train", help="The flat configuration as the train it describes.")] = False,
 ):
