@@ -62,4 +62,34 @@ def test_speed_sweep_of_a_planetary_stage_runs_without_iso_and_says_why(tmp_path
     ds = xr.open_dataset(out / "speed_sweep.nc")
     assert "iso_kv" not in ds and "iso_not_computed" in ds.attrs
     assert ds.sizes["bearing"] == 3 and np.all(ds.kv_mesh.values > 1.0)
+    for var in ("planet_load_share", "planet_load_share_peak"):  # equally spaced, no errors: equal sharing
+        np.testing.assert_allclose(ds[var].sum("planet").values, N, rtol=1e-12)
+    np.testing.assert_allclose(ds.planet_load_share.values, 1.0, atol=0.01)
     ds.close()
+
+
+def test_load_sharing_factor_equal_planets_and_a_pin_error_against_the_static_solution():
+    """Equally spaced planets without errors share equally (L_n = 1 in both paths, hand); with a tangential pin
+    position error of planet 1 the mean factors of a simulation equal the static load sharing of
+    model/planetary's Lin-Parker core (``static_load_sharing``, an independent static solution), and the
+    simulation's time-mean factor sums to N."""
+    from herringbone.model.planetary.load_sharing import static_load_sharing
+
+    ds = simulate(load_run("planetary-spur"), transient_periods=10, recorded_periods=10).dataset
+    lsf = ds.planet_load_share
+    assert list(lsf.planet.values) == ["p1", "p2", "p3"] and list(lsf.path.values) == ["sun", "ring"]
+    np.testing.assert_allclose(lsf.sum("planet").values, N, rtol=1e-12)
+    np.testing.assert_allclose(lsf.mean("time").values, 1.0, atol=2e-3)  # the phased waves average out
+    # a pin error with the carrier held torsionally (one static equilibrium for both models), no TE and a
+    # constant mesh stiffness: the simulated state stays static, and its factors are the core's
+    errors = [[0.0, 4.0], [0.0, 0.0], [0.0, 0.0]]
+    run = load_run("planetary-spur", {"planetary.stage1.pin_errors_um": errors,
+                                      "planetary.stage1.carrier.support.torsional_Nm_per_rad": 2e6,
+                                      "planetary.stage1.te_amplitude_um": 0.0,
+                                      "planetary.stage1.stiffness_variation": 0.0})
+    ds = simulate(run, transient_periods=0, recorded_periods=4).dataset
+    ref = static_load_sharing(run.train.planetary[0], T_S, pin_errors_m=np.array(errors) * 1e-6)
+    for path, ref_force in (("sun", ref.sun_mesh_N), ("ring", ref.ring_mesh_N)):
+        mine = ds.planet_load_share.sel(path=path).mean("time").values
+        assert np.ptp(mine) > 0.02  # the error makes the sharing unequal (3.6 % here)
+        np.testing.assert_allclose(mine, N * ref_force / ref_force.sum(), rtol=1e-6)

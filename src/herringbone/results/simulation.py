@@ -19,6 +19,7 @@ import numpy as np
 import xarray as xr
 
 from .base import DatasetResult
+from .planetary import load_sharing_factor, planet_paths
 from ..config.run import RunConfig, as_run_config
 from ..errors import ConfigError, SimulationDiverged
 from ..integrate.fixed_step import ProgressCallback, Trajectory, integrate_dop853, integrate_rk4
@@ -158,6 +159,12 @@ def state_dataset(spec: DynamicsSpec, psi: np.ndarray, y: np.ndarray) -> xr.Data
     }
     per_mesh, mesh_names = _per_mesh_variables(spec, data)
     data.update(per_mesh)
+    planets = planet_paths(spec, mesh_names)
+    if planets is not None and "mesh_total_force" in data:
+        data["planet_load_share"] = (("time", "planet", "path"), np.stack(
+            [load_sharing_factor(data["mesh_total_force"][1], pos) for pos in planets[1].values()], axis=-1),
+            {"long_name": "load-sharing factor of each planet in each mesh path: N F_n / sum F (1: equal "
+                          "sharing)", "units": "1"})
     brg, names, kinds = _bearing_variables(spec, outputs)
     data.update(brg)
     mesh = spec.families.get(helical_mesh.FAMILY)
@@ -173,6 +180,10 @@ def state_dataset(spec: DynamicsSpec, psi: np.ndarray, y: np.ndarray) -> xr.Data
         "bearing_family": ("bearing", kinds),
         "component": ("component", ["x", "y"]),
     }
+    if "planet_load_share" in data:
+        coords.update(planet=("planet", planets[0]), path=("path", list(planets[1]),
+                                                           {"long_name": "the planets' mesh path: sun-planet or "
+                                                                         "ring-planet meshes"}))
     return xr.Dataset(data_vars=data, coords=coords)
 
 

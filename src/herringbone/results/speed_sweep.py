@@ -69,6 +69,7 @@ from ..systems.train_statics import static_equilibrium
 from .base import DatasetResult
 from .bifurcation import sweep_dataset, sweep_train
 from .parameters import StudyParameter, train_builder
+from .planetary import load_sharing_factor, planet_paths
 from .simulation import mesh_helices
 
 __all__ = ["SpeedSweepResult", "speed_sweep", "speed_observables", "SPEED", "ORDERS"]
@@ -455,6 +456,14 @@ def _variables(runs, spec, eq, helices, groups, bearings, shafts) -> dict:
             share[:, :, idx] = data["force_mean_helix"][1][:, :, idx] / data["force_mean_mesh"][1][:, :, m:m + 1]
     data["load_share"] = (hd, share, {"long_name": "mean force of the helix over the mean force of its mesh",
                                       "units": "1"})
+    planets = planet_paths(spec, list(groups))
+    if planets is not None:
+        pd = ("direction", "rpm", "planet", "path")
+        for var, stat, what in (("planet_load_share", "mean", "mean"), ("planet_load_share_peak", "max", "peak")):
+            f = data[f"force_{stat}_mesh"][1]
+            data[var] = (pd, np.stack([load_sharing_factor(f, pos) for pos in planets[1].values()], axis=-1),
+                         {"long_name": f"load-sharing factor of each planet in each mesh path from the {what} "
+                                       "mesh forces: N F_n / sum F (1: equal sharing)", "units": "1"})
     if bearings:
         bkeys = [f"bforce.{b}" for _, _, b in bearings]
         mean, std = stack(bkeys, "mean", sc.force), stack(bkeys, "rms", sc.force)
@@ -648,6 +657,9 @@ def speed_sweep(
                           order=("order", list(ORDERS), {"long_name": "mesh order", "units": "1"}))
     eq = static_equilibrium(first)
     ds = ds.assign(_variables(runs, first, eq, helices, groups, bearings, shafts))
+    planets = planet_paths(first, list(groups))
+    if planets is not None:
+        ds = ds.assign_coords(planet=("planet", planets[0]), path=("path", list(planets[1])))
     iso_vars, iso_attrs = _iso(run, first, list(groups), values, accuracy, float(application_factor))
     ds = ds.assign(iso_vars)
     sc = first.scales
