@@ -239,7 +239,8 @@ def _measure(before: BeforeSide | None, omegas: np.ndarray, steps: int, args) ->
     if before is not None:
         before.start()  # the worker compiles the old kernel while this process prepares its own
     cases = {"paper": _train_case("paper", omegas, steps, spp),
-             "two-stage": _train_case("two-stage", omegas, steps, spp)}
+             "two-stage": _train_case("two-stage", omegas, steps, spp),
+             "planetary": _train_case("planetary", omegas, steps, spp)}
     if before is not None:
         ready = before.wait_ready()
         print(f"before: package {ready['package']}, numba threads {ready['numba_threads']}")
@@ -306,7 +307,8 @@ def main(argv=None) -> int:
     info["before_commit"] = args.before if before is not None else None
 
     labels = {"before": f"24-DOF kernel ({args.before}), paper",
-              "paper": "train kernel, paper", "two-stage": "train kernel, two-stage"}
+              "paper": "train kernel, paper", "two-stage": "train kernel, two-stage",
+              "planetary": "train kernel, planetary (3 planets)"}
     try:
         cases, times, agree = _measure(before, omegas, steps, args)
     except BaseException:  # an error or Ctrl-C: stop the worker at once; the worktree goes either way
@@ -341,6 +343,12 @@ def main(argv=None) -> int:
                                                  / results["paper"]["point_steps_per_s"])
     print(f"ratio two-stage / paper, train kernel: {ratios['two_stage_over_paper_train_best']:.3f} (best; "
           f"{results['two-stage']['n_dof']} DOF against {results['paper']['n_dof']})")
+    pl, pa = results["planetary"], results["paper"]
+    ratios["planetary_over_paper_per_dof_best"] = ((pl["point_steps_per_s"] * pl["n_dof"])
+                                                   / (pa["point_steps_per_s"] * pa["n_dof"]))
+    print(f"ratio planetary / paper per DOF (point-steps/s x DOFs), train kernel: "
+          f"{ratios['planetary_over_paper_per_dof_best']:.3f} (best; {pl['n_dof']} DOF against {pa['n_dof']}; "
+          "issue 15: >= 0.5)")
     print("uptime: ", info["uptime_end"])
     info.update(results=results, ratios=ratios, final_state_agreement=agree)
     if args.json:
