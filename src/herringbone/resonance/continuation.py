@@ -47,6 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
+from .chord import BorderedLU, _augmented, _rhs, chord_correct
 from .hb import HBProblem, HBSolution, SecondOrderSystem, _lin_solve, fourier_extrema, illinois, solve_hb
 
 __all__ = ["Branch", "BranchPeak", "continue_branch", "trace"]
@@ -263,20 +264,6 @@ def _group_folds(raw: list[dict], tol_w: float) -> list[dict]:
     return out
 
 
-def _augmented(J: np.ndarray, Jw: np.ndarray, row: np.ndarray, m: int, k: int) -> np.ndarray:
-    """[[dR/dx, dR/dw]; row] with the k gauge rows moved to the end (for ``_lin_solve``)."""
-    A = np.hstack([J, Jw[:, None]])
-    if k:
-        return np.vstack([A[:m], row[None, :], A[m:]])
-    return np.vstack([A, row[None, :]])
-
-
-def _rhs(R: np.ndarray, g: float, m: int, k: int) -> np.ndarray:
-    if k:
-        return np.concatenate([R[:m], [g], R[m:]])
-    return np.concatenate([R, [g]])
-
-
 def _tangent(J: np.ndarray, Jw: np.ndarray, t_prev: np.ndarray | None, direction: float, m: int, k: int) -> np.ndarray:
     """Unit null vector of [dR/dx, dR/dw], oriented along t_prev (or towards ``direction`` in w)."""
     if t_prev is None:
@@ -302,18 +289,45 @@ def _tangent(J: np.ndarray, Jw: np.ndarray, t_prev: np.ndarray | None, direction
 
 
 class _Corrector:
-    """Newton on ``R(x, w) = 0`` plus one linear constraint ``a . z = c``."""
+    """Newton on ``R(x, w) = 0`` plus one linear constraint ``a . z = c``.
 
-    def __init__(self, prob: HBProblem, tol: float, max_iter: int, valid: Callable[[float], bool] | None = None):
+    With ``chord``: while :attr:`factor` holds the factors of the last accepted point
+    (:class:`~herringbone.resonance.chord.BorderedLU`, set by :func:`trace`), the chord iteration
+    of :func:`~herringbone.resonance.chord.chord_correct` first, Newton from ``z0`` if it does not
+    converge; the Jacobian is then evaluated once, at the converged point.
+    """
+
+    def __init__(self, prob: HBProblem, tol: float, max_iter: int, valid: Callable[[float], bool] | None = None,
+                 chord: bool = False):
         self.prob = prob
         self.tol = tol
         self.max_iter = max_iter
         self.evaluations = 0
         # the continuation variable's admissible values (a frequency: w > 0)
         self.valid = valid if valid is not None else (lambda lam: lam > 0)
+        self.chord = chord
+        self.factor: BorderedLU | None = None
+        self.last_chord = False      # the last successful call converged by the chord iteration
+
+    def step_factor(self, its: int) -> float:
+        """Arclength step multiplier after an accepted point whose corrector took ``its`` iterations."""
+        if self.last_chord:
+            return 2.0 if its <= 3 else 1.3 if its <= 5 else 1.0 if its <= 9 else 0.7
+        return 2.0 if its <= 2 else 1.3 if its <= 3 else 1.0 if its < 8 else 0.7
 
     def __call__(self, z0: np.ndarray, a: np.ndarray, c: float):
         """Returns (ok, z, iterations, residual_norm, J, Jw) with J, Jw at the returned z."""
+        self.last_chord = False
+        if self.chord and self.factor is not None and self.factor.ok:
+            ok, z, its, rn = chord_correct(self.prob, self.factor, z0, a, c, self.tol, self.valid)
+            if ok:
+                R, J, Jw = self.prob.residual_jacobian(z[:-1], float(z[-1]))
+                self.evaluations += 1
+                self.last_chord = True
+                return True, z, its, float(np.linalg.norm(R)), J, Jw
+        return self._newton(z0, a, c)
+
+    def _newton(self, z0: np.ndarray, a: np.ndarray, c: float):
         prob = self.prob
         z = z0.copy()
         rn0 = None
@@ -409,6 +423,7 @@ def continue_branch(
     floquet_steps: int = 512,
     fold_merge: float = 1e-3,
     refine_bifurcations: bool = False,
+    corrector: str = "chord",
 ) -> Branch:
     """Follow the periodic solution from ``w_start`` towards ``w_end`` by pseudo-arclength continuation.
 
@@ -463,12 +478,22 @@ def continue_branch(
         search on the crossing multiplier instead of interpolating between points
         (:func:`~herringbone.resonance.floquet.detect_bifurcations`).
 
+    corrector : {"chord", "newton"}
+        "chord": the corrector iterates with the LU factors of the last accepted point (one
+        residual evaluation per iteration) and falls back to Newton's method when that converges
+        slowly (:mod:`herringbone.resonance.chord`); "newton": Newton's method (a Jacobian and an
+        LU per iteration). Both converge to the same points to the tolerance ``tol``; the step
+        control differs (a chord corrector takes more, cheaper iterations), so the points are
+        placed differently along the branch.
+
     Returns
     -------
     Branch
         Also on failure: ``success`` False, ``message`` explaining, the points computed so far.
     """
     t_begin = time.perf_counter()
+    if corrector not in ("chord", "newton"):
+        raise ConfigError([f"corrector = {corrector!r}: need 'chord' or 'newton'"], source="continuation options")
     w_start, w_end = float(w_start), float(w_end)
     if w_start == w_end:
         raise ValueError("w_start and w_end must differ")
@@ -478,7 +503,7 @@ def continue_branch(
     opts = _options(abs(w_end - w_start), step, min_step, max_step, max_points, tol, corrector_max_iter, max_turn,
                     fold_merge, max_seconds)
     prob = HBProblem(system, H, nu, N)
-    corr = _Corrector(prob, tol, corrector_max_iter)
+    corr = _Corrector(prob, tol, corrector_max_iter, chord=corrector == "chord")
 
     def build(tr: _Trace) -> Branch:
         br = _branch_from_trace(Branch, tr, prob, corr, system=system)
@@ -498,6 +523,8 @@ def continue_branch(
     z = np.concatenate([sol.coeffs, [w_start]])
     _, J, Jw = prob.residual_jacobian(sol.coeffs, w_start)
     t = _tangent(J, Jw, None, 1.0 if w_end > w_start else -1.0, prob.m, prob.k_gauge)
+    if corr.chord:
+        corr.factor = BorderedLU(J, Jw, t, prob.m, prob.k_gauge)
     tr = trace(prob, corr, z, t, w_start, w_end, opts, first=(sol.iterations, sol.residual_norm),
                progress=progress, t_begin=t_begin, var="w")
     return build(tr)
@@ -640,7 +667,11 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
         zp = z + s * t
         ok, zn, its, rn, Jn, Jwn = corr(zp, t, float(t @ zp))
         if ok:
-            tn = _tangent(Jn, Jwn, t, direction, prob.m, prob.k_gauge)
+            lu_n = BorderedLU(Jn, Jwn, t, prob.m, prob.k_gauge) if corr.chord else None
+            if lu_n is not None and lu_n.ok:
+                tn = lu_n.tangent(t)         # its factors serve the next corrector (chord)
+            else:
+                tn = _tangent(Jn, Jwn, t, direction, prob.m, prob.k_gauge)
             if not float(tn @ t) >= cos_turn and s > min_step * (1 + 1e-9):
                 s = max(0.5 * s, min_step)
                 continue
@@ -672,6 +703,7 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
                         break
                     cap_arc += S[-1]
                     tr.pop()
+                    corr.factor = None   # the factors are of a later point: Newton until the next one
                     z = np.concatenate([X[-1], [W[-1]]])
                     t = tr.T[-1]
                 w_zone, s = wn, fold_step
@@ -694,6 +726,8 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
             report(zn)
             return stop(True, "completed", f"reached {var} = {lam_end:.6g} with {len(W)} points")
         tr.append(zn, tn, s, its, rn)
+        if corr.chord:
+            corr.factor = lu_n
         cap_arc -= s
         report(zn)
         if (wn - lam_start) * direction < -1e-3 * span:
@@ -702,7 +736,4 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
                         f"{var} = {lam_start:.6g} without reaching {lam_end:.6g} (a closed or detached branch). "
                         f"Start from the other end, or widen the interval.")
         z, t = zn, tn
-        if its <= 3:
-            s = min(2.0 * s if its <= 2 else 1.3 * s, max_step)
-        elif its >= 8:
-            s = max(0.7 * s, min_step)
+        s = min(max(corr.step_factor(its) * s, min_step), max_step)

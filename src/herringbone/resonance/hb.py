@@ -425,6 +425,9 @@ class HBProblem:
         P = (2.0 / N) * E.T
         P[0] *= 0.5
         self.P = P
+        # Galerkin weights P[g, j] E[j, h] and P[g, j] (E D)[j, h], rows g*G + h (see _galerkin)
+        self._w_e = (P[:, None, :] * E.T[None, :, :]).reshape(G * G, N)
+        self._w_ed = (P[:, None, :] * self.ED.T[None, :, :]).reshape(G * G, N)
         I_G = np.eye(G)
         self.L0 = np.kron(I_G, system.K)
         self.L1 = np.kron(D, system.C)
@@ -467,12 +470,31 @@ class HBProblem:
         r = w / self.nu
         return r * r * self.L2 + r * self.L1 + self.L0
 
+    def _linear_apply(self, x: np.ndarray, r: float) -> np.ndarray:
+        """``L(w) x`` (m,) for r = w/nu, in coefficient form: Q K^T + r D Q C^T + r^2 D^2 Q M^T."""
+        sys, Q = self.system, self.coeff_matrix(x)
+        DQ = self.D @ Q
+        return (Q @ sys.K.T + r * (DQ @ sys.C.T) + (r * r) * ((self.D @ DQ) @ sys.M.T)).reshape(-1)
+
+    def _add_linear(self, J4: np.ndarray, r: float) -> None:
+        """Add L(w) (r = w/nu) to ``J4`` (G, n, G, n) in place: the blocks K - (r k)^2 M of harmonic k
+        on the diagonal, +-r k C coupling a_k and b_k (the nonzero blocks of the Kronecker sums)."""
+        sys, H = self.system, self.H
+        g = np.arange(self.G)
+        k = (g + 1) // 2
+        J4[g, :, g, :] += sys.K[None] - ((r * k) ** 2)[:, None, None] * sys.M[None]
+        if H:
+            a, b = np.arange(1, 2 * H, 2), np.arange(2, 2 * H + 1, 2)
+            rkC = (r * np.arange(1, H + 1))[:, None, None] * sys.C[None]
+            J4[a, :, b, :] += rkC
+            J4[b, :, a, :] -= rkC
+
     # -- residual ----------------------------------------------------------------------------
     def residual(self, x: np.ndarray, w: float) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         q, v = self.time_state(x, w)
         fnl = np.asarray(self.system.nonlinear(self.psi, q, v, w), dtype=float).reshape(self.n, self.N)
-        R = self.linear_matrix(w) @ x + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
+        R = self._linear_apply(x, w / self.nu) + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
         if self.B is not None:
             R = np.concatenate([R, self.B @ x])
         return R
@@ -488,16 +510,18 @@ class HBProblem:
         vdw = (self.ED @ Q).T / nu          # dq/dt divided by w
         v = w * vdw
         fnl = np.asarray(sys.nonlinear(self.psi, q, v, w), dtype=float).reshape(n, N)
-        Lw = self.linear_matrix(w)
-        R = Lw @ x + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
+        R = self._linear_apply(x, r) + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
         dq, dv = sys.jacobian(self.psi, q, v, w)
         dq = np.asarray(dq, dtype=float).reshape(N, n * n)
         dv = np.asarray(dv, dtype=float).reshape(N, n * n)
         has_v = bool(np.any(dv))
-        J = Lw + self._galerkin(dq, r * dv if has_v else None)
+        J4 = self._galerkin(dq, r * dv if has_v else None).reshape(G, n, G, n)
+        self._add_linear(J4, r)
+        J = J4.reshape(m, m)
         Jw = None
         if want_w:
-            Jw = (2.0 * w / nu**2) * (self.L2 @ x) + (1.0 / nu) * (self.L1 @ x)
+            DQ = self.D @ Q
+            Jw = ((2.0 * w / nu**2) * ((self.D @ DQ) @ sys.M.T) + (1.0 / nu) * (DQ @ sys.C.T)).reshape(-1)
             if has_v:
                 tv = np.einsum("jil,lj->ji", dv.reshape(N, n, n), vdw)
                 Jw = Jw + (self.P @ tv).reshape(-1)
@@ -519,6 +543,10 @@ class HBProblem:
         """(m, m) matrix sum_j P[:, j] (dq_j E[j, :] + dv_j (E D)[j, :]) in the (g, i), (h, l) layout.
 
         dq, dv: (N, n*n) time-domain jacobians (dv already multiplied by w/nu, or None).
+
+        Block (g, h) of the result is ``sum_j P[g, j] E[j, h] dq_j``: one matrix product of the
+        (G^2, N) weights ``P[g, j] E[j, h]`` with the entries (i, l) of dq that are nonzero at some
+        sample (the element families couple few DOF pairs), scattered into the (G, n, G, n) array.
         """
         n, G, m = self.n, self.G, self.m
         if n == 1:
@@ -526,11 +554,16 @@ class HBProblem:
             if dv is not None:
                 J = J + (self.P * dv[:, 0]) @ self.ED
             return J
-        A = self.P[:, :, None] * dq[None, :, :]                         # (G, N, n*n)
-        J = np.tensordot(A, self.E, axes=([1], [0]))                    # (G, n*n, G)
+        used = np.any(dq != 0.0, axis=0)
         if dv is not None:
-            J = J + np.tensordot(self.P[:, :, None] * dv[None, :, :], self.ED, axes=([1], [0]))
-        return J.reshape(G, n, n, G).transpose(0, 1, 3, 2).reshape(m, m)
+            used |= np.any(dv != 0.0, axis=0)
+        nz = np.flatnonzero(used)
+        T = self._w_e @ dq[:, nz]                                       # (G*G, nnz)
+        if dv is not None:
+            T += self._w_ed @ dv[:, nz]
+        J = np.zeros((G, n, G, n))
+        J[:, nz // n, :, nz % n] = T.reshape(G, G, nz.size).transpose(2, 0, 1)
+        return J.reshape(m, m)
 
     def velocity_galerkin(self, x: np.ndarray, w: float) -> np.ndarray:
         """Galerkin matrix (m, m) of ``dfdv`` along the solution (used by Hill's method)."""

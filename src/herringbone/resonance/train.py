@@ -32,6 +32,7 @@ from ..systems.train_batch import train_batch
 from ..systems.train_statics import static_equilibrium
 from .floquet import STABILITY_TOL, detect_bifurcations
 from .hb import SecondOrderSystem
+from .train_aft import COMPILED_FAMILIES, train_aft
 
 __all__ = ["train_second_order", "train_branch_stability", "check_periodic"]
 
@@ -98,7 +99,9 @@ def train_second_order(spec: DynamicsSpec, q_static: np.ndarray | None = None) -
     -------
     SecondOrderSystem
         M, C, K (n, n) of the spec's linear elements; ``nonlinear``, ``jacobian`` the element families,
-        vectorised over the samples with w (a float or (N,) array) as the excitation frequency omega_e;
+        vectorised over the samples with w (a float or (N,) array) as the excitation frequency omega_e
+        (for a float w, meshes and rolling bearings by the compiled code of
+        :mod:`herringbone.resonance.train_aft`, its phase-only terms kept for the last phases seen);
         ``forcing`` f_const + f_fluct cos(r_f psi); ``gauge`` the rigid rotation (or None).
 
     Raises
@@ -115,10 +118,27 @@ def train_second_order(spec: DynamicsSpec, q_static: np.ndarray | None = None) -
             raise ValueError(f"static equilibrium of train '{spec.name}' (the HB initial guess): {eq.message}")
         q_static = eq.q
 
+    compiled = [None]   # the compiled evaluator of the last phases seen (train_aft.TrainAFT)
+
+    def fast(psi, w):
+        """The compiled evaluator at the phases psi for a scalar w, or None (the NumPy path)."""
+        if np.ndim(w) != 0 or np.ndim(psi) != 1 or any(f not in COMPILED_FAMILIES for f in spec.families):
+            return None
+        ev = compiled[0]
+        if ev is None or not ev.matches(psi):
+            ev = compiled[0] = train_aft(spec, psi)
+        return ev
+
     def nonlinear(psi, q, v, w):
+        ev = fast(psi, w)
+        if ev is not None:
+            return ev.force(q, v, w)
         return spec.dynamic_force(psi, q, v, linear=False, omega=w)
 
     def jacobian(psi, q, v, w):
+        ev = fast(psi, w)
+        if ev is not None:
+            return ev.jacobian(q, v, w)
         return spec.dynamic_jacobian(psi, q, v, linear=False, omega=w)
 
     def forcing(psi, w):
