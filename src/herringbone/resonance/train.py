@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..model.elements import helical_mesh
 from ..model.spec import DynamicsSpec
-from ..systems.train_batch import train_batch
+from ..systems.train_batch import TrainBatch, train_batch
 from ..systems.train_statics import static_equilibrium
 from .floquet import STABILITY_TOL, detect_bifurcations
 from .hb import SecondOrderSystem
@@ -160,6 +160,28 @@ def _neutral_complement(batch, n_state: int) -> np.ndarray:
     return np.linalg.svd(np.eye(n_state) - rigid @ rigid.T)[0][:, : n_state - rigid.shape[1]]
 
 
+def _batch_at_speeds(spec: DynamicsSpec, omega: np.ndarray) -> TrainBatch:
+    """The kernel batch of P = len(omega) copies of ``spec``, copy p at omega_e = omega[p].
+
+    The same arrays as ``train_batch([replace(spec, omega=w) for w in omega])`` without packing P
+    points: the packers give every per-point array a trailing points axis and leave the shared ones
+    as they are (:mod:`herringbone.model.elements.packing`), so the arrays whose shape differs
+    between the batches of one and of two copies are the per-point ones; they are repeated P times.
+    """
+    one, two = train_batch([spec]), train_batch([spec, spec])
+    P = int(omega.size)
+
+    def tile(a1, a2):
+        if isinstance(a1, tuple):
+            return tuple(tile(x1, x2) for x1, x2 in zip(a1, a2))
+        if isinstance(a1, np.ndarray) and a1.shape != np.shape(a2):
+            return np.ascontiguousarray(np.repeat(a1, P, axis=-1))
+        return a1
+
+    glob, lin, fams = tile(one.glob, two.glob), tile(one.lin, two.lin), tile(one.fams, two.fams)
+    return TrainBatch(specs=(spec,) * P, glob=glob, lin=lin, fams=fams, kernel=one.kernel).at_speed(omega)
+
+
 def train_branch_stability(spec: DynamicsSpec, branch, eps: float = 1e-6, steps_per_period: int = 256):
     """Floquet multipliers along a harmonic-balance branch of a train, by the compiled kernel.
 
@@ -194,8 +216,8 @@ def train_branch_stability(spec: DynamicsSpec, branch, eps: float = 1e-6, steps_
     for i in range(n_pts):
         q, v = branch.solution(i).state(np.array([0.0]))
         y0[:n, i], y0[n:, i] = q[:, 0], v[:, 0]
-    points = [replace(spec, omega=float(w)) for w in branch.w]
-    batch = train_batch(points).tiled(ns + 1)  # copy 0: the orbit; copies 1..2n: displaced along each state axis
+    # copy 0: the orbit; copies 1..2n: displaced along each state axis; column k n_pts + i has omega_e = w_i
+    batch = _batch_at_speeds(spec, np.tile(np.asarray(branch.w, dtype=float), ns + 1))
     h = eps * np.maximum(1.0, np.abs(y0).max(axis=0))
     Y = np.tile(y0, (1, ns + 1))
     for k in range(ns):
