@@ -50,7 +50,13 @@ from ..errors import ConfigError
 from .chord import BorderedLU, _augmented, _rhs, chord_correct
 from .hb import HBProblem, HBSolution, SecondOrderSystem, _lin_solve, fourier_extrema, illinois, solve_hb
 
-__all__ = ["Branch", "BranchPeak", "continue_branch", "trace"]
+__all__ = ["Branch", "BranchPeak", "continue_branch", "trace", "CHORD_MIN_UNKNOWNS"]
+
+#: ``corrector = "auto"`` uses the chord corrector from this many HB unknowns n (2H+1) on: the 24-DOF
+#: train with 9 harmonics (456 unknowns), where a Jacobian with its LU costs 5-15 ms and a residual
+#: 0.3-0.5 ms. Smaller problems keep Newton's corrector, and with it the points of their branches as
+#: they were before the chord corrector existed (the train with 5 harmonics has 264 unknowns).
+CHORD_MIN_UNKNOWNS = 300
 
 
 @dataclass
@@ -106,6 +112,9 @@ class Branch:
         Residual-and-Jacobian evaluations of the correctors (continuation steps, rejected ones
         included, fold refinement and landing on w_end; not the first point's solve): a
         machine-independent measure of the work done.
+    residual_evaluations : int
+        Residual-only evaluations of the chord corrector (``continue_branch(corrector=...)``; 0 with
+        Newton's method).
     """
 
     system: SecondOrderSystem = field(repr=False)
@@ -136,6 +145,7 @@ class Branch:
     hill_stability: np.ndarray | None = field(default=None, repr=False)
     stability_disagrees: np.ndarray | None = None
     switch: dict | None = None
+    residual_evaluations: int = 0
 
     def __len__(self) -> int:
         return int(self.w.size)
@@ -308,6 +318,7 @@ class _Corrector:
         self.chord = chord
         self.factor: BorderedLU | None = None
         self.last_chord = False      # the last successful call converged by the chord iteration
+        self.residual_evaluations = 0
 
     def step_factor(self, its: int) -> float:
         """Arclength step multiplier after an accepted point whose corrector took ``its`` iterations."""
@@ -320,6 +331,7 @@ class _Corrector:
         self.last_chord = False
         if self.chord and self.factor is not None and self.factor.ok:
             ok, z, its, rn = chord_correct(self.prob, self.factor, z0, a, c, self.tol, self.valid)
+            self.residual_evaluations += its + 1
             if ok:
                 R, J, Jw = self.prob.residual_jacobian(z[:-1], float(z[-1]))
                 self.evaluations += 1
@@ -423,7 +435,7 @@ def continue_branch(
     floquet_steps: int = 512,
     fold_merge: float = 1e-3,
     refine_bifurcations: bool = False,
-    corrector: str = "chord",
+    corrector: str = "auto",
 ) -> Branch:
     """Follow the periodic solution from ``w_start`` towards ``w_end`` by pseudo-arclength continuation.
 
@@ -478,13 +490,15 @@ def continue_branch(
         search on the crossing multiplier instead of interpolating between points
         (:func:`~herringbone.resonance.floquet.detect_bifurcations`).
 
-    corrector : {"chord", "newton"}
+    corrector : {"auto", "chord", "newton"}
         "chord": the corrector iterates with the LU factors of the last accepted point (one
         residual evaluation per iteration) and falls back to Newton's method when that converges
         slowly (:mod:`herringbone.resonance.chord`); "newton": Newton's method (a Jacobian and an
         LU per iteration). Both converge to the same points to the tolerance ``tol``; the step
         control differs (a chord corrector takes more, cheaper iterations), so the points are
-        placed differently along the branch.
+        placed differently along the branch. "auto": "chord" when the HB problem has at least
+        :data:`CHORD_MIN_UNKNOWNS` coefficients (where an LU and a Jacobian cost much more than a
+        residual), else "newton".
 
     Returns
     -------
@@ -492,8 +506,9 @@ def continue_branch(
         Also on failure: ``success`` False, ``message`` explaining, the points computed so far.
     """
     t_begin = time.perf_counter()
-    if corrector not in ("chord", "newton"):
-        raise ConfigError([f"corrector = {corrector!r}: need 'chord' or 'newton'"], source="continuation options")
+    if corrector not in ("auto", "chord", "newton"):
+        raise ConfigError([f"corrector = {corrector!r}: need 'auto', 'chord' or 'newton'"],
+                          source="continuation options")
     w_start, w_end = float(w_start), float(w_end)
     if w_start == w_end:
         raise ValueError("w_start and w_end must differ")
@@ -503,7 +518,8 @@ def continue_branch(
     opts = _options(abs(w_end - w_start), step, min_step, max_step, max_points, tol, corrector_max_iter, max_turn,
                     fold_merge, max_seconds)
     prob = HBProblem(system, H, nu, N)
-    corr = _Corrector(prob, tol, corrector_max_iter, chord=corrector == "chord")
+    chord = corrector == "chord" or (corrector == "auto" and prob.m >= CHORD_MIN_UNKNOWNS)
+    corr = _Corrector(prob, tol, corrector_max_iter, chord=chord)
 
     def build(tr: _Trace) -> Branch:
         br = _branch_from_trace(Branch, tr, prob, corr, system=system)
@@ -603,7 +619,7 @@ def _branch_from_trace(cls, tr: _Trace, prob, corr: _Corrector, **extra):
              mean=mean, tangents=np.array(tr.T).reshape(m, prob.m + 1), steps=np.array(tr.S, dtype=float),
              iterations=np.array(tr.IT, dtype=int), residual_norms=np.array(tr.RN, dtype=float), folds=[],
              success=tr.success, status=tr.status, message=tr.message, elapsed=0.0, evaluations=corr.evaluations,
-             **extra)
+             residual_evaluations=corr.residual_evaluations, **extra)
     br.raw_folds = list(tr.folds)
     br.folds = _group_folds(tr.folds, tr.fold_tol)
     return br
