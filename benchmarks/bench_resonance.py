@@ -26,7 +26,14 @@ import json
 import os
 import time
 
-from bench_bifurcation import machine
+# The HB matrices are small (456 unknowns): a multithreaded BLAS only adds contention, and on the
+# shared 2-core machine under load its LU took 20-340 ms against 3-7 ms on one thread (the whole
+# train branch 28 s against 5 s). As in bench_rk4.py: set before NumPy is imported; an explicit
+# setting in the environment wins.
+for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+from bench_bifurcation import machine  # noqa: E402  (imports NumPy)
 
 
 def _per_call(system, numpy_system, H, N, w, x):
