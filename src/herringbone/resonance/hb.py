@@ -294,6 +294,38 @@ def fourier_extrema(Qd: np.ndarray, n_grid: int | None = None) -> tuple[np.ndarr
     return out[0], out[1]
 
 
+def _product_to_sum(theta: np.ndarray, H: int, N: int) -> tuple[np.ndarray, np.ndarray]:
+    """The rows F (2(2H+1), N) = [cos(k theta); sin(k theta)], k = 0..2H, and the weights
+    W (G^2, 2(2H+1)) with ``(W @ F)[g*G + h, j] = P[g, j] E[j, h]`` (P = (2/N) E^T, first row halved).
+
+    Column g of E is (c, k) = cos(k theta) (g = 0 or 2k-1) or (s, k) = sin(k theta) (g = 2k), and
+    (c,k)(c,l) = [c_|k-l| + c_k+l]/2, (s,k)(s,l) = [c_|k-l| - c_k+l]/2,
+    (c,k)(s,l) = [s_k+l + sgn(l-k) s_|l-k|]/2, (s,k)(c,l) = [s_k+l + sgn(k-l) s_|k-l|]/2.
+    """
+    G, K = 2 * H + 1, 2 * H + 1
+    F = np.concatenate([np.cos(np.outer(np.arange(K), theta)), np.sin(np.outer(np.arange(K), theta))])
+    kind = ["c"] + ["c", "s"] * H
+    order = [0] + [k for k in range(1, H + 1) for _ in (0, 1)]
+    W = np.zeros((G, G, 2 * K))
+    for g in range(G):
+        for h in range(G):
+            k, l = order[g], order[h]
+            d, sm = abs(k - l), k + l
+            if kind[g] == "c" and kind[h] == "c":
+                W[g, h, d] += 0.5
+                W[g, h, sm] += 0.5
+            elif kind[g] == "s" and kind[h] == "s":
+                W[g, h, d] += 0.5
+                W[g, h, sm] -= 0.5
+            else:
+                sg = np.sign(l - k) if kind[g] == "c" else np.sign(k - l)
+                W[g, h, K + sm] += 0.5
+                W[g, h, K + d] += 0.5 * sg
+    W *= 2.0 / N
+    W[0] *= 0.5
+    return F, W.reshape(G * G, 2 * K)
+
+
 def _resize_coeffs(x: np.ndarray, n: int, H_from: int, H_to: int, factor: int = 1) -> np.ndarray:
     """Coefficient vector of order H_from mapped to order H_to; source harmonic k goes to k*factor."""
     Qf = np.asarray(x, dtype=float).reshape(2 * H_from + 1, n)
@@ -425,9 +457,9 @@ class HBProblem:
         P = (2.0 / N) * E.T
         P[0] *= 0.5
         self.P = P
-        # Galerkin weights P[g, j] E[j, h] and P[g, j] (E D)[j, h], rows g*G + h (see _galerkin)
-        self._w_e = (P[:, None, :] * E.T[None, :, :]).reshape(G * G, N)
-        self._w_ed = (P[:, None, :] * self.ED.T[None, :, :]).reshape(G * G, N)
+        # Galerkin weights, rows g*G + h (see _galerkin): P[g, j] E[j, h] = (_w_e @ _f2h)[g*G + h, j]
+        self._f2h, self._w_e = _product_to_sum(theta, H, N)
+        self._w_ed = (self._w_e.reshape(G, G, -1).transpose(0, 2, 1) @ D).transpose(0, 2, 1).reshape(G * G, -1)
         I_G = np.eye(G)
         self.L0 = np.kron(I_G, system.K)
         self.L1 = np.kron(D, system.C)
@@ -544,9 +576,13 @@ class HBProblem:
 
         dq, dv: (N, n*n) time-domain jacobians (dv already multiplied by w/nu, or None).
 
-        Block (g, h) of the result is ``sum_j P[g, j] E[j, h] dq_j``: one matrix product of the
-        (G^2, N) weights ``P[g, j] E[j, h]`` with the entries (i, l) of dq that are nonzero at some
-        sample (the element families couple few DOF pairs), scattered into the (G, n, G, n) array.
+        Block (g, h) of the result is ``sum_j P[g, j] E[j, h] dq_j``. With the product-to-sum
+        identities (cos k th cos l th = (cos (k-l) th + cos (k+l) th)/2, ...) the weights
+        ``P[g, j] E[j, h]`` are a fixed combination ``_w_e`` (G^2, 2(2H+1)) of the rows
+        cos(k theta_j), sin(k theta_j), k = 0..2H (``_f2h``): the sums are the discrete Fourier
+        coefficients up to 2H of the entries (i, l) of dq that are nonzero at some sample (the
+        element families couple few DOF pairs), combined and scattered into the (G, n, G, n) array.
+        The dq' part uses ``_w_ed``, the same weights times D (the derivative of E's columns).
         """
         n, G, m = self.n, self.G, self.m
         if n == 1:
@@ -558,9 +594,9 @@ class HBProblem:
         if dv is not None:
             used |= np.any(dv != 0.0, axis=0)
         nz = np.flatnonzero(used)
-        T = self._w_e @ dq[:, nz]                                       # (G*G, nnz)
+        T = self._w_e @ (self._f2h @ dq[:, nz])                         # (G*G, nnz)
         if dv is not None:
-            T += self._w_ed @ dv[:, nz]
+            T += self._w_ed @ (self._f2h @ dv[:, nz])
         J = np.zeros((G, n, G, n))
         J[:, nz // n, :, nz % n] = T.reshape(G, G, nz.size).transpose(2, 0, 1)
         return J.reshape(m, m)
