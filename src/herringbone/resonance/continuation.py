@@ -10,9 +10,12 @@ The branch is followed in ``z = (x, w)`` (x the stacked Fourier coefficients of
 * **tangent**: the unit null vector of the augmented Jacobian ``[dR/dx, dR/dw]`` (``m+k`` rows,
   ``m+1`` columns), computed from the bordered system ``[dR/dx, dR/dw; t_prev^T] t = [0; 1]``
   and oriented along the previous tangent (the first one towards ``w_end``);
-* **predictor** ``z + s t``, **corrector** Newton on ``R(z) = 0``, ``t . (z - z_pred) = 0``;
-* **adaptive step**: grown after fast convergence (<= 3 iterations), shrunk after slow
-  convergence, halved after a failed corrector or a tangent that turned by more than
+* **predictor** ``z + s t``, **corrector** Newton on ``R(z) = 0``, ``t . (z - z_pred) = 0``, or (for
+  large problems, ``corrector`` of :func:`continue_branch`) the chord iteration with the LU factors
+  of the last point's tangent system (:mod:`herringbone.resonance.chord`), Newton if it converges
+  slowly;
+* **adaptive step**: grown after fast convergence (<= 3 Newton or <= 5 chord iterations), shrunk
+  after slow convergence (>= 8 Newton or >= 10 chord iterations), halved after a failed corrector or a tangent that turned by more than
   ``max_turn`` radians; never below ``min_step`` nor above ``max_step``;
 * **folds** (turning points) are passed naturally; they are detected where the w-component of
   the tangent changes sign and refined by an Illinois (regula falsi) search on that component

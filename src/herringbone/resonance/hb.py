@@ -26,7 +26,9 @@ and projected back with the discrete Fourier projector ``P = (2/N) E^T`` (first 
 
     dR/dx = L(w) + sum_j P[:, j] (dfdq_j E[j, :] + (w/nu) dfdv_j (E D)[j, :])
 
-(an einsum done as one matrix product), and ``dR/dw`` analytically for the linear part and the
+(assembled from the discrete Fourier coefficients up to 2H of the nonzero entries of dfdq and dfdv by
+the product-to-sum identities, see ``HBProblem._galerkin``; L(w) is added block by block), and
+``dR/dw`` analytically for the linear part and the
 velocity dependence, plus a central finite difference for any explicit ``w`` dependence of
 ``f_nl`` and ``f_ext`` (skipped when ``system.w_explicit`` is False).
 
