@@ -26,14 +26,7 @@ import json
 import os
 import time
 
-# The HB matrices are small (456 unknowns): a multithreaded BLAS only adds contention, and on the
-# shared 2-core machine under load its LU took 20-340 ms against 3-7 ms on one thread (the whole
-# train branch 28 s against 5 s). As in bench_rk4.py: set before NumPy is imported; an explicit
-# setting in the environment wins.
-for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-from bench_bifurcation import machine  # noqa: E402  (imports NumPy)
+from bench_bifurcation import machine
 
 
 def _per_call(system, numpy_system, H, N, w, x):
@@ -79,7 +72,8 @@ def main() -> None:
     from herringbone.resonance.train import train_branch_stability, train_second_order
 
     info = {"machine": machine(), "inputs": vars(args)}
-    info["machine"].update(load_average=os.getloadavg(), blas_threads=os.environ.get("OPENBLAS_NUM_THREADS"))
+    info["machine"].update(load_average=os.getloadavg(),
+                           blas_threads=os.environ.get("OPENBLAS_NUM_THREADS", "OpenBLAS default"))
     print("machine:", json.dumps(info["machine"]))
     print("inputs: ", json.dumps(info["inputs"]))
     sdof = dead_zone_system(0.05, projection_factor("model"), 0.1, 0.02)

@@ -394,6 +394,9 @@ def _refine_fold(corr: _Corrector, z_i, t_i, s_hi, tw_hi, direction, max_iter: i
         ok, z, _, _, J, Jw = corr(zp, t_i, float(t_i @ zp))
         if not ok:
             return None
+        lu = BorderedLU(J, Jw, t_i, prob.m, prob.k_gauge) if corr.chord else None
+        if lu is not None and lu.ok:   # the LU of scipy.linalg, as the chord's (one BLAS thread pool)
+            return float(lu.tangent(t_i)[-1]), z
         return float(_tangent(J, Jw, t_i, direction, prob.m, prob.k_gauge)[-1]), z
 
     _, z_best, _, _ = illinois(tangent_w, 0.0, float(s_hi), float(t_i[-1]), float(tw_hi), 1e-13 * s_hi,

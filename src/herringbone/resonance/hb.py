@@ -596,9 +596,12 @@ class HBProblem:
         if dv is not None:
             used |= np.any(dv != 0.0, axis=0)
         nz = np.flatnonzero(used)
-        T = self._w_e @ (self._f2h @ dq[:, nz])                         # (G*G, nnz)
+        # the products by scipy's BLAS, as the LU factorisations of the continuation (scipy.linalg): with
+        # NumPy's BLAS too, two OpenBLAS thread pools alternate and, on a loaded machine, wait for each other
+        gemm = sla.blas.dgemm
+        T = gemm(1.0, self._w_e, gemm(1.0, self._f2h, dq[:, nz]))       # (G*G, nnz)
         if dv is not None:
-            T += self._w_ed @ (self._f2h @ dv[:, nz])
+            T = gemm(1.0, self._w_ed, gemm(1.0, self._f2h, dv[:, nz]), 1.0, T)
         J = np.zeros((G, n, G, n))
         J[:, nz // n, :, nz % n] = T.reshape(G, G, nz.size).transpose(2, 0, 1)
         return J.reshape(m, m)
