@@ -8,7 +8,8 @@ machine, the inputs and the times.
 
 For (b) also, measured in the same run:
 
-* per call at one branch state: the residual and the residual with its Jacobian, with the element
+* per call at one branch state (on one BLAS thread, as in ``continue_branch``:
+  ``herringbone.resonance.blas_threads``): the residual and the residual with its Jacobian, with the element
   families compiled (``herringbone.resonance.train_aft``, the default) and by their NumPy functions
   (``DynamicsSpec.dynamic_force`` / ``dynamic_jacobian``, the path before issue 13), and the LU of
   the bordered continuation matrix;
@@ -33,15 +34,17 @@ def _per_call(system, numpy_system, H, N, w, x):
     """Milliseconds per call of residual, residual_jacobian (compiled and NumPy families) and the LU."""
     import numpy as np
 
+    from herringbone.resonance.blas_threads import single_blas_thread
     from herringbone.resonance.chord import BorderedLU
     from herringbone.resonance.hb import HBProblem
 
     def ms(f, k):
-        f()
-        t0 = time.perf_counter()
-        for _ in range(k):
+        with single_blas_thread():   # as inside continue_branch
             f()
-        return 1e3 * (time.perf_counter() - t0) / k
+            t0 = time.perf_counter()
+            for _ in range(k):
+                f()
+            return 1e3 * (time.perf_counter() - t0) / k
 
     prob, prob_np = HBProblem(system, H, 1, N), HBProblem(numpy_system, H, 1, N)
     _, J, Jw = prob.residual_jacobian(x, w)

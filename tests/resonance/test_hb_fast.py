@@ -164,3 +164,20 @@ def test_galerkin_weights_are_the_products_of_the_bases(H, n_s):
     F, W = _product_to_sum(theta, H, n_s)
     G = 2 * H + 1
     assert np.abs(W @ F - (P[:, None, :] * E.T[None, :, :]).reshape(G * G, n_s)).max() <= 1e-15
+
+
+def test_single_blas_thread_sets_and_restores_every_openblas():
+    """Inside the context every loaded OpenBLAS reports one thread; afterwards the counts from before
+    (read back through OpenBLAS's own getters), also after an exception."""
+    from herringbone.resonance.blas_threads import openblas_controls, single_blas_thread
+
+    controls = openblas_controls()
+    if not controls:
+        pytest.skip("no OpenBLAS loaded in this process")
+    before = [get() for get, _ in controls]
+    with single_blas_thread():
+        assert [get() for get, _ in controls] == [1] * len(controls)
+    assert [get() for get, _ in controls] == before
+    with pytest.raises(RuntimeError), single_blas_thread():
+        raise RuntimeError("inside")
+    assert [get() for get, _ in controls] == before

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
+from .blas_threads import single_blas_thread
 from .chord import BorderedLU, _augmented, _rhs, chord_correct
 from .hb import HBProblem, HBSolution, SecondOrderSystem, _lin_solve, fourier_extrema, illinois, solve_hb
 
@@ -419,6 +420,7 @@ def _stability_method(stability) -> str | None:
                       source="continuation options")
 
 
+@single_blas_thread()
 def continue_branch(
     system: SecondOrderSystem,
     w_start: float,
@@ -631,6 +633,7 @@ def _branch_from_trace(cls, tr: _Trace, prob, corr: _Corrector, **extra):
     return br
 
 
+@single_blas_thread()
 def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float, lam_end: float, opts: _Options,
           *, first: tuple[int, float] = (0, 0.0), progress=None, t_begin: float | None = None,
           var: str = "w") -> _Trace:

@@ -59,6 +59,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
+from .blas_threads import single_blas_thread
+
 __all__ = [
     "SecondOrderSystem",
     "duffing_system",
@@ -758,6 +760,7 @@ def _newton(prob: HBProblem, x: np.ndarray, w: float, tol: float, max_iter: int)
                                     f"tolerance {tol * scale:.1e})")
 
 
+@single_blas_thread()
 def solve_hb(system: SecondOrderSystem, w: float, H: int, x0=None, nu: int = 1, N: int | None = None,
              tol: float = 1e-10, max_iter: int = 50, problem: HBProblem | None = None) -> HBSolution:
     """Periodic solution of ``system`` at frequency ``w`` with H harmonics of ``w/nu``.
