@@ -155,13 +155,14 @@ def test_batch_at_speeds_equals_packed_points(train):
 def test_galerkin_weights_are_the_products_of_the_bases(H, n_s):
     """The product-to-sum weights of the Galerkin Jacobian against their definition P[g, j] E[j, h]
     (P = (2/N) E^T with its first row halved, the projector of the module docstring)."""
-    from herringbone.resonance.hb import _product_to_sum, fourier_basis
+    from herringbone.resonance.galerkin import galerkin_weights
+    from herringbone.resonance.hb import fourier_basis
 
     theta = 2 * np.pi * np.arange(n_s) / n_s
     E = fourier_basis(theta, H)
     P = (2.0 / n_s) * E.T
     P[0] *= 0.5
-    F, W = _product_to_sum(theta, H, n_s)
+    F, W = galerkin_weights(theta, H, n_s)
     G = 2 * H + 1
     assert np.abs(W @ F - (P[:, None, :] * E.T[None, :, :]).reshape(G * G, n_s)).max() <= 1e-15
 

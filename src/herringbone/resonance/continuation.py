@@ -15,8 +15,8 @@ The branch is followed in ``z = (x, w)`` (x the stacked Fourier coefficients of
   of the last point's tangent system (:mod:`herringbone.resonance.chord`), Newton if it converges
   slowly;
 * **adaptive step**: grown after fast convergence (<= 3 Newton or <= 5 chord iterations), shrunk
-  after slow convergence (>= 8 Newton or >= 10 chord iterations), halved after a failed corrector or a tangent that turned by more than
-  ``max_turn`` radians; never below ``min_step`` nor above ``max_step``;
+  after slow convergence (>= 8 Newton or >= 10 chord iterations), halved after a failed corrector
+  or a tangent that turned by more than ``max_turn`` radians; never below ``min_step`` nor above ``max_step``;
 * **folds** (turning points) are passed naturally; they are detected where the w-component of
   the tangent changes sign and refined by an Illinois (regula falsi) search on that component
   along the arc.

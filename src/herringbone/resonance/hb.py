@@ -60,6 +60,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .blas_threads import single_blas_thread
+from .galerkin import galerkin_weights
 
 __all__ = [
     "SecondOrderSystem",
@@ -298,38 +299,6 @@ def fourier_extrema(Qd: np.ndarray, n_grid: int | None = None) -> tuple[np.ndarr
     return out[0], out[1]
 
 
-def _product_to_sum(theta: np.ndarray, H: int, N: int) -> tuple[np.ndarray, np.ndarray]:
-    """The rows F (2(2H+1), N) = [cos(k theta); sin(k theta)], k = 0..2H, and the weights
-    W (G^2, 2(2H+1)) with ``(W @ F)[g*G + h, j] = P[g, j] E[j, h]`` (P = (2/N) E^T, first row halved).
-
-    Column g of E is (c, k) = cos(k theta) (g = 0 or 2k-1) or (s, k) = sin(k theta) (g = 2k), and
-    (c,k)(c,l) = [c_|k-l| + c_k+l]/2, (s,k)(s,l) = [c_|k-l| - c_k+l]/2,
-    (c,k)(s,l) = [s_k+l + sgn(l-k) s_|l-k|]/2, (s,k)(c,l) = [s_k+l + sgn(k-l) s_|k-l|]/2.
-    """
-    G, K = 2 * H + 1, 2 * H + 1
-    F = np.concatenate([np.cos(np.outer(np.arange(K), theta)), np.sin(np.outer(np.arange(K), theta))])
-    kind = ["c"] + ["c", "s"] * H
-    order = [0] + [k for k in range(1, H + 1) for _ in (0, 1)]
-    W = np.zeros((G, G, 2 * K))
-    for g in range(G):
-        for h in range(G):
-            k, l = order[g], order[h]
-            d, sm = abs(k - l), k + l
-            if kind[g] == "c" and kind[h] == "c":
-                W[g, h, d] += 0.5
-                W[g, h, sm] += 0.5
-            elif kind[g] == "s" and kind[h] == "s":
-                W[g, h, d] += 0.5
-                W[g, h, sm] -= 0.5
-            else:
-                sg = np.sign(l - k) if kind[g] == "c" else np.sign(k - l)
-                W[g, h, K + sm] += 0.5
-                W[g, h, K + d] += 0.5 * sg
-    W *= 2.0 / N
-    W[0] *= 0.5
-    return F, W.reshape(G * G, 2 * K)
-
-
 def _resize_coeffs(x: np.ndarray, n: int, H_from: int, H_to: int, factor: int = 1) -> np.ndarray:
     """Coefficient vector of order H_from mapped to order H_to; source harmonic k goes to k*factor."""
     Qf = np.asarray(x, dtype=float).reshape(2 * H_from + 1, n)
@@ -462,7 +431,7 @@ class HBProblem:
         P[0] *= 0.5
         self.P = P
         # Galerkin weights, rows g*G + h (see _galerkin): P[g, j] E[j, h] = (_w_e @ _f2h)[g*G + h, j]
-        self._f2h, self._w_e = _product_to_sum(theta, H, N)
+        self._f2h, self._w_e = galerkin_weights(theta, H, N)
         self._w_ed = (self._w_e.reshape(G, G, -1).transpose(0, 2, 1) @ D).transpose(0, 2, 1).reshape(G * G, -1)
         I_G = np.eye(G)
         self.L0 = np.kron(I_G, system.K)
