@@ -182,3 +182,14 @@ def test_single_blas_thread_sets_and_restores_every_openblas():
     with pytest.raises(RuntimeError), single_blas_thread():
         raise RuntimeError("inside")
     assert [get() for get, _ in controls] == before
+
+
+def test_unknown_corrector_is_refused_with_its_name_and_choices():
+    """Bad input: a clear ConfigError naming the option, its value and the valid values."""
+    from herringbone.errors import ConfigError
+    from herringbone.resonance.hb import duffing_system
+
+    with pytest.raises(ConfigError) as err:
+        continue_branch(duffing_system(0.1, 1.0, 0.1, 0.2), 0.5, 2.0, 3, corrector="broyden")
+    msg = str(err.value)
+    assert "corrector" in msg and "'broyden'" in msg and "'auto'" in msg and "'chord'" in msg and "'newton'" in msg

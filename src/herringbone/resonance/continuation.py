@@ -81,7 +81,7 @@ class Branch:
     steps : ndarray (m,)
         Arclength step that produced each point (0 for the first).
     iterations : ndarray (m,)
-        Newton iterations of each point.
+        Corrector iterations of each point (Newton or chord, see ``continue_branch(corrector=...)``).
     residual_norms : ndarray (m,)
     folds : list of dict
         Turning points: ``index`` (the fold lies between points index and index+1), ``w``,
