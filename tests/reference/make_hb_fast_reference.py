@@ -63,8 +63,10 @@ def main() -> None:
         OUT, commit=head, rj_x=br.coefficients[idx], rj_w=br.w[idx], rj_R=np.array(R), rj_J=np.array(J),
         rj_Jw=np.array(Jw), br_w=br.w, br_coefficients=br.coefficients, br_iterations=br.iterations,
         br_steps=br.steps, br_multipliers=br.multipliers, br_stability=br.stability, br_evaluations=br.evaluations,
-        br_bif_w=np.array([b["w"] for b in br.bifurcations]), br_bif_kind=np.array([b["kind"] for b in br.bifurcations]))
-    print(f"{OUT}: {len(br.w)} points, {br.status}, bifurcations", [(b["kind"], round(b["w"], 4)) for b in br.bifurcations])
+        br_bif_w=np.array([b["w"] for b in br.bifurcations]),
+        br_bif_kind=np.array([b["kind"] for b in br.bifurcations]))
+    print(f"{OUT}: {len(br.w)} points, {br.status}, bifurcations",
+          [(b["kind"], round(b["w"], 4)) for b in br.bifurcations])
 
 
 if __name__ == "__main__":
