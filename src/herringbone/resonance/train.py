@@ -37,6 +37,10 @@ from .train_aft import COMPILED_FAMILIES, train_aft
 __all__ = ["train_second_order", "train_branch_stability", "check_periodic"]
 
 _ROLLING = ("ball_bearing", "roller_bearing")
+#: The compiled evaluation is used for sample sets of at least this many phases (an AFT grid, N >= 4H+1),
+#: and kept for this many sample sets.
+_AFT_MIN_SAMPLES = 8
+_AFT_CACHE = 4
 #: A frequency ratio within this (relative) of an integer counts as that integer (the ratios are
 #: products of tooth-count quotients, exact only to round-off).
 _INTEGER_TOL = 1e-9
@@ -118,15 +122,20 @@ def train_second_order(spec: DynamicsSpec, q_static: np.ndarray | None = None) -
             raise ValueError(f"static equilibrium of train '{spec.name}' (the HB initial guess): {eq.message}")
         q_static = eq.q
 
-    compiled = [None]   # the compiled evaluator of the last phases seen (train_aft.TrainAFT)
+    compiled: dict = {}   # compiled evaluators (train_aft.TrainAFT) of the last sample sets, by their phases
+    supported = all(f in COMPILED_FAMILIES for f in spec.families)
 
     def fast(psi, w):
-        """The compiled evaluator at the phases psi for a scalar w, or None (the NumPy path)."""
-        if np.ndim(w) != 0 or np.ndim(psi) != 1 or any(f not in COMPILED_FAMILIES for f in spec.families):
+        """The compiled evaluator at the phases psi (an AFT sample set: at least _AFT_MIN_SAMPLES) for a
+        scalar w, or None (the NumPy path: time integration, w per sample)."""
+        if not supported or np.ndim(w) != 0 or np.ndim(psi) != 1 or np.size(psi) < _AFT_MIN_SAMPLES:
             return None
-        ev = compiled[0]
-        if ev is None or not ev.matches(psi):
-            ev = compiled[0] = train_aft(spec, psi)
+        key = np.asarray(psi, dtype=float).tobytes()
+        ev = compiled.get(key)
+        if ev is None:
+            if len(compiled) >= _AFT_CACHE:
+                compiled.pop(next(iter(compiled)))
+            ev = compiled[key] = train_aft(spec, psi)
         return ev
 
     def nonlinear(psi, q, v, w):
