@@ -10,10 +10,13 @@ The branch is followed in ``z = (x, w)`` (x the stacked Fourier coefficients of
 * **tangent**: the unit null vector of the augmented Jacobian ``[dR/dx, dR/dw]`` (``m+k`` rows,
   ``m+1`` columns), computed from the bordered system ``[dR/dx, dR/dw; t_prev^T] t = [0; 1]``
   and oriented along the previous tangent (the first one towards ``w_end``);
-* **predictor** ``z + s t``, **corrector** Newton on ``R(z) = 0``, ``t . (z - z_pred) = 0``;
-* **adaptive step**: grown after fast convergence (<= 3 iterations), shrunk after slow
-  convergence, halved after a failed corrector or a tangent that turned by more than
-  ``max_turn`` radians; never below ``min_step`` nor above ``max_step``;
+* **predictor** ``z + s t``, **corrector** Newton on ``R(z) = 0``, ``t . (z - z_pred) = 0``, or (for
+  large problems, ``corrector`` of :func:`continue_branch`) the chord iteration with the LU factors
+  of the last point's tangent system (:mod:`herringbone.resonance.chord`), Newton if it converges
+  slowly;
+* **adaptive step**: grown after fast convergence (<= 3 Newton or <= 5 chord iterations), shrunk
+  after slow convergence (>= 8 Newton or >= 10 chord iterations), halved after a failed corrector
+  or a tangent that turned by more than ``max_turn`` radians; never below ``min_step`` nor above ``max_step``;
 * **folds** (turning points) are passed naturally; they are detected where the w-component of
   the tangent changes sign and refined by an Illinois (regula falsi) search on that component
   along the arc.
@@ -47,9 +50,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
+from .blas_threads import single_blas_thread
+from .chord import BorderedLU, _augmented, _rhs, chord_correct
 from .hb import HBProblem, HBSolution, SecondOrderSystem, _lin_solve, fourier_extrema, illinois, solve_hb
 
-__all__ = ["Branch", "BranchPeak", "continue_branch", "trace"]
+__all__ = ["Branch", "BranchPeak", "continue_branch", "trace", "CHORD_MIN_UNKNOWNS"]
+
+#: ``corrector = "auto"`` uses the chord corrector from this many HB unknowns n (2H+1) on: the 24-DOF
+#: train with 9 harmonics (456 unknowns), where a Jacobian with its LU costs 5-15 ms and a residual
+#: 0.3-0.5 ms. Smaller problems keep Newton's corrector, and with it the points of their branches as
+#: they were before the chord corrector existed (the train with 5 harmonics has 264 unknowns).
+CHORD_MIN_UNKNOWNS = 300
 
 
 @dataclass
@@ -70,7 +81,7 @@ class Branch:
     steps : ndarray (m,)
         Arclength step that produced each point (0 for the first).
     iterations : ndarray (m,)
-        Newton iterations of each point.
+        Corrector iterations of each point (Newton or chord, see ``continue_branch(corrector=...)``).
     residual_norms : ndarray (m,)
     folds : list of dict
         Turning points: ``index`` (the fold lies between points index and index+1), ``w``,
@@ -105,6 +116,9 @@ class Branch:
         Residual-and-Jacobian evaluations of the correctors (continuation steps, rejected ones
         included, fold refinement and landing on w_end; not the first point's solve): a
         machine-independent measure of the work done.
+    residual_evaluations : int
+        Residual-only evaluations of the chord corrector (``continue_branch(corrector=...)``; 0 with
+        Newton's method).
     """
 
     system: SecondOrderSystem = field(repr=False)
@@ -135,6 +149,7 @@ class Branch:
     hill_stability: np.ndarray | None = field(default=None, repr=False)
     stability_disagrees: np.ndarray | None = None
     switch: dict | None = None
+    residual_evaluations: int = 0
 
     def __len__(self) -> int:
         return int(self.w.size)
@@ -263,20 +278,6 @@ def _group_folds(raw: list[dict], tol_w: float) -> list[dict]:
     return out
 
 
-def _augmented(J: np.ndarray, Jw: np.ndarray, row: np.ndarray, m: int, k: int) -> np.ndarray:
-    """[[dR/dx, dR/dw]; row] with the k gauge rows moved to the end (for ``_lin_solve``)."""
-    A = np.hstack([J, Jw[:, None]])
-    if k:
-        return np.vstack([A[:m], row[None, :], A[m:]])
-    return np.vstack([A, row[None, :]])
-
-
-def _rhs(R: np.ndarray, g: float, m: int, k: int) -> np.ndarray:
-    if k:
-        return np.concatenate([R[:m], [g], R[m:]])
-    return np.concatenate([R, [g]])
-
-
 def _tangent(J: np.ndarray, Jw: np.ndarray, t_prev: np.ndarray | None, direction: float, m: int, k: int) -> np.ndarray:
     """Unit null vector of [dR/dx, dR/dw], oriented along t_prev (or towards ``direction`` in w)."""
     if t_prev is None:
@@ -302,18 +303,47 @@ def _tangent(J: np.ndarray, Jw: np.ndarray, t_prev: np.ndarray | None, direction
 
 
 class _Corrector:
-    """Newton on ``R(x, w) = 0`` plus one linear constraint ``a . z = c``."""
+    """Newton on ``R(x, w) = 0`` plus one linear constraint ``a . z = c``.
 
-    def __init__(self, prob: HBProblem, tol: float, max_iter: int, valid: Callable[[float], bool] | None = None):
+    With ``chord``: while :attr:`factor` holds the factors of the last accepted point
+    (:class:`~herringbone.resonance.chord.BorderedLU`, set by :func:`trace`), the chord iteration
+    of :func:`~herringbone.resonance.chord.chord_correct` first, Newton from ``z0`` if it does not
+    converge; the Jacobian is then evaluated once, at the converged point.
+    """
+
+    def __init__(self, prob: HBProblem, tol: float, max_iter: int, valid: Callable[[float], bool] | None = None,
+                 chord: bool = False):
         self.prob = prob
         self.tol = tol
         self.max_iter = max_iter
         self.evaluations = 0
         # the continuation variable's admissible values (a frequency: w > 0)
         self.valid = valid if valid is not None else (lambda lam: lam > 0)
+        self.chord = chord
+        self.factor: BorderedLU | None = None
+        self.last_chord = False      # the last successful call converged by the chord iteration
+        self.residual_evaluations = 0
+
+    def step_factor(self, its: int) -> float:
+        """Arclength step multiplier after an accepted point whose corrector took ``its`` iterations."""
+        if self.last_chord:
+            return 2.0 if its <= 3 else 1.3 if its <= 5 else 1.0 if its <= 9 else 0.7
+        return 2.0 if its <= 2 else 1.3 if its <= 3 else 1.0 if its < 8 else 0.7
 
     def __call__(self, z0: np.ndarray, a: np.ndarray, c: float):
         """Returns (ok, z, iterations, residual_norm, J, Jw) with J, Jw at the returned z."""
+        self.last_chord = False
+        if self.chord and self.factor is not None and self.factor.ok:
+            ok, z, its, rn = chord_correct(self.prob, self.factor, z0, a, c, self.tol, self.valid)
+            self.residual_evaluations += its + 1
+            if ok:
+                R, J, Jw = self.prob.residual_jacobian(z[:-1], float(z[-1]))
+                self.evaluations += 1
+                self.last_chord = True
+                return True, z, its, float(np.linalg.norm(R)), J, Jw
+        return self._newton(z0, a, c)
+
+    def _newton(self, z0: np.ndarray, a: np.ndarray, c: float):
         prob = self.prob
         z = z0.copy()
         rn0 = None
@@ -365,6 +395,9 @@ def _refine_fold(corr: _Corrector, z_i, t_i, s_hi, tw_hi, direction, max_iter: i
         ok, z, _, _, J, Jw = corr(zp, t_i, float(t_i @ zp))
         if not ok:
             return None
+        lu = BorderedLU(J, Jw, t_i, prob.m, prob.k_gauge) if corr.chord else None
+        if lu is not None and lu.ok:   # the LU of scipy.linalg, as the chord's (one BLAS thread pool)
+            return float(lu.tangent(t_i)[-1]), z
         return float(_tangent(J, Jw, t_i, direction, prob.m, prob.k_gauge)[-1]), z
 
     _, z_best, _, _ = illinois(tangent_w, 0.0, float(s_hi), float(t_i[-1]), float(tw_hi), 1e-13 * s_hi,
@@ -387,6 +420,7 @@ def _stability_method(stability) -> str | None:
                       source="continuation options")
 
 
+@single_blas_thread()
 def continue_branch(
     system: SecondOrderSystem,
     w_start: float,
@@ -409,6 +443,7 @@ def continue_branch(
     floquet_steps: int = 512,
     fold_merge: float = 1e-3,
     refine_bifurcations: bool = False,
+    corrector: str = "auto",
 ) -> Branch:
     """Follow the periodic solution from ``w_start`` towards ``w_end`` by pseudo-arclength continuation.
 
@@ -463,12 +498,25 @@ def continue_branch(
         search on the crossing multiplier instead of interpolating between points
         (:func:`~herringbone.resonance.floquet.detect_bifurcations`).
 
+    corrector : {"auto", "chord", "newton"}
+        "chord": the corrector iterates with the LU factors of the last accepted point (one
+        residual evaluation per iteration) and falls back to Newton's method when that converges
+        slowly (:mod:`herringbone.resonance.chord`); "newton": Newton's method (a Jacobian and an
+        LU per iteration). Both converge to the same points to the tolerance ``tol``; the step
+        control differs (a chord corrector takes more, cheaper iterations), so the points are
+        placed differently along the branch. "auto": "chord" when the HB problem has at least
+        :data:`CHORD_MIN_UNKNOWNS` coefficients (where an LU and a Jacobian cost much more than a
+        residual), else "newton".
+
     Returns
     -------
     Branch
         Also on failure: ``success`` False, ``message`` explaining, the points computed so far.
     """
     t_begin = time.perf_counter()
+    if corrector not in ("auto", "chord", "newton"):
+        raise ConfigError([f"corrector = {corrector!r}: need 'auto', 'chord' or 'newton'"],
+                          source="continuation options")
     w_start, w_end = float(w_start), float(w_end)
     if w_start == w_end:
         raise ValueError("w_start and w_end must differ")
@@ -478,7 +526,8 @@ def continue_branch(
     opts = _options(abs(w_end - w_start), step, min_step, max_step, max_points, tol, corrector_max_iter, max_turn,
                     fold_merge, max_seconds)
     prob = HBProblem(system, H, nu, N)
-    corr = _Corrector(prob, tol, corrector_max_iter)
+    chord = corrector == "chord" or (corrector == "auto" and prob.m >= CHORD_MIN_UNKNOWNS)
+    corr = _Corrector(prob, tol, corrector_max_iter, chord=chord)
 
     def build(tr: _Trace) -> Branch:
         br = _branch_from_trace(Branch, tr, prob, corr, system=system)
@@ -498,6 +547,8 @@ def continue_branch(
     z = np.concatenate([sol.coeffs, [w_start]])
     _, J, Jw = prob.residual_jacobian(sol.coeffs, w_start)
     t = _tangent(J, Jw, None, 1.0 if w_end > w_start else -1.0, prob.m, prob.k_gauge)
+    if corr.chord:
+        corr.factor = BorderedLU(J, Jw, t, prob.m, prob.k_gauge)
     tr = trace(prob, corr, z, t, w_start, w_end, opts, first=(sol.iterations, sol.residual_norm),
                progress=progress, t_begin=t_begin, var="w")
     return build(tr)
@@ -576,12 +627,13 @@ def _branch_from_trace(cls, tr: _Trace, prob, corr: _Corrector, **extra):
              mean=mean, tangents=np.array(tr.T).reshape(m, prob.m + 1), steps=np.array(tr.S, dtype=float),
              iterations=np.array(tr.IT, dtype=int), residual_norms=np.array(tr.RN, dtype=float), folds=[],
              success=tr.success, status=tr.status, message=tr.message, elapsed=0.0, evaluations=corr.evaluations,
-             **extra)
+             residual_evaluations=corr.residual_evaluations, **extra)
     br.raw_folds = list(tr.folds)
     br.folds = _group_folds(tr.folds, tr.fold_tol)
     return br
 
 
+@single_blas_thread()
 def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float, lam_end: float, opts: _Options,
           *, first: tuple[int, float] = (0, 0.0), progress=None, t_begin: float | None = None,
           var: str = "w") -> _Trace:
@@ -640,7 +692,11 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
         zp = z + s * t
         ok, zn, its, rn, Jn, Jwn = corr(zp, t, float(t @ zp))
         if ok:
-            tn = _tangent(Jn, Jwn, t, direction, prob.m, prob.k_gauge)
+            lu_n = BorderedLU(Jn, Jwn, t, prob.m, prob.k_gauge) if corr.chord else None
+            if lu_n is not None and lu_n.ok:
+                tn = lu_n.tangent(t)         # its factors serve the next corrector (chord)
+            else:
+                tn = _tangent(Jn, Jwn, t, direction, prob.m, prob.k_gauge)
             if not float(tn @ t) >= cos_turn and s > min_step * (1 + 1e-9):
                 s = max(0.5 * s, min_step)
                 continue
@@ -672,6 +728,7 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
                         break
                     cap_arc += S[-1]
                     tr.pop()
+                    corr.factor = None   # the factors are of a later point: Newton until the next one
                     z = np.concatenate([X[-1], [W[-1]]])
                     t = tr.T[-1]
                 w_zone, s = wn, fold_step
@@ -694,6 +751,8 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
             report(zn)
             return stop(True, "completed", f"reached {var} = {lam_end:.6g} with {len(W)} points")
         tr.append(zn, tn, s, its, rn)
+        if corr.chord:
+            corr.factor = lu_n
         cap_arc -= s
         report(zn)
         if (wn - lam_start) * direction < -1e-3 * span:
@@ -702,7 +761,4 @@ def trace(prob, corr: _Corrector, z: np.ndarray, t: np.ndarray, lam_start: float
                         f"{var} = {lam_start:.6g} without reaching {lam_end:.6g} (a closed or detached branch). "
                         f"Start from the other end, or widen the interval.")
         z, t = zn, tn
-        if its <= 3:
-            s = min(2.0 * s if its <= 2 else 1.3 * s, max_step)
-        elif its >= 8:
-            s = max(0.7 * s, min_step)
+        s = min(max(corr.step_factor(its) * s, min_step), max_step)

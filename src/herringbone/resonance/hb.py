@@ -26,7 +26,9 @@ and projected back with the discrete Fourier projector ``P = (2/N) E^T`` (first 
 
     dR/dx = L(w) + sum_j P[:, j] (dfdq_j E[j, :] + (w/nu) dfdv_j (E D)[j, :])
 
-(an einsum done as one matrix product), and ``dR/dw`` analytically for the linear part and the
+(assembled from the discrete Fourier coefficients up to 2H of the nonzero entries of dfdq and dfdv by
+the product-to-sum identities, see ``HBProblem._galerkin``; L(w) is added block by block), and
+``dR/dw`` analytically for the linear part and the
 velocity dependence, plus a central finite difference for any explicit ``w`` dependence of
 ``f_nl`` and ``f_ext`` (skipped when ``system.w_explicit`` is False).
 
@@ -56,6 +58,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
+
+from .blas_threads import single_blas_thread
+from .galerkin import galerkin_weights
 
 __all__ = [
     "SecondOrderSystem",
@@ -425,6 +430,9 @@ class HBProblem:
         P = (2.0 / N) * E.T
         P[0] *= 0.5
         self.P = P
+        # Galerkin weights, rows g*G + h (see _galerkin): P[g, j] E[j, h] = (_w_e @ _f2h)[g*G + h, j]
+        self._f2h, self._w_e = galerkin_weights(theta, H, N)
+        self._w_ed = (self._w_e.reshape(G, G, -1).transpose(0, 2, 1) @ D).transpose(0, 2, 1).reshape(G * G, -1)
         I_G = np.eye(G)
         self.L0 = np.kron(I_G, system.K)
         self.L1 = np.kron(D, system.C)
@@ -467,12 +475,31 @@ class HBProblem:
         r = w / self.nu
         return r * r * self.L2 + r * self.L1 + self.L0
 
+    def _linear_apply(self, x: np.ndarray, r: float) -> np.ndarray:
+        """``L(w) x`` (m,) for r = w/nu, in coefficient form: Q K^T + r D Q C^T + r^2 D^2 Q M^T."""
+        sys, Q = self.system, self.coeff_matrix(x)
+        DQ = self.D @ Q
+        return (Q @ sys.K.T + r * (DQ @ sys.C.T) + (r * r) * ((self.D @ DQ) @ sys.M.T)).reshape(-1)
+
+    def _add_linear(self, J4: np.ndarray, r: float) -> None:
+        """Add L(w) (r = w/nu) to ``J4`` (G, n, G, n) in place: the blocks K - (r k)^2 M of harmonic k
+        on the diagonal, +-r k C coupling a_k and b_k (the nonzero blocks of the Kronecker sums)."""
+        sys, H = self.system, self.H
+        g = np.arange(self.G)
+        k = (g + 1) // 2
+        J4[g, :, g, :] += sys.K[None] - ((r * k) ** 2)[:, None, None] * sys.M[None]
+        if H:
+            a, b = np.arange(1, 2 * H, 2), np.arange(2, 2 * H + 1, 2)
+            rkC = (r * np.arange(1, H + 1))[:, None, None] * sys.C[None]
+            J4[a, :, b, :] += rkC
+            J4[b, :, a, :] -= rkC
+
     # -- residual ----------------------------------------------------------------------------
     def residual(self, x: np.ndarray, w: float) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         q, v = self.time_state(x, w)
         fnl = np.asarray(self.system.nonlinear(self.psi, q, v, w), dtype=float).reshape(self.n, self.N)
-        R = self.linear_matrix(w) @ x + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
+        R = self._linear_apply(x, w / self.nu) + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
         if self.B is not None:
             R = np.concatenate([R, self.B @ x])
         return R
@@ -488,16 +515,18 @@ class HBProblem:
         vdw = (self.ED @ Q).T / nu          # dq/dt divided by w
         v = w * vdw
         fnl = np.asarray(sys.nonlinear(self.psi, q, v, w), dtype=float).reshape(n, N)
-        Lw = self.linear_matrix(w)
-        R = Lw @ x + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
+        R = self._linear_apply(x, r) + (self.P @ fnl.T).reshape(-1) - self._forcing_coeffs(w)
         dq, dv = sys.jacobian(self.psi, q, v, w)
         dq = np.asarray(dq, dtype=float).reshape(N, n * n)
         dv = np.asarray(dv, dtype=float).reshape(N, n * n)
         has_v = bool(np.any(dv))
-        J = Lw + self._galerkin(dq, r * dv if has_v else None)
+        J4 = self._galerkin(dq, r * dv if has_v else None).reshape(G, n, G, n)
+        self._add_linear(J4, r)
+        J = J4.reshape(m, m)
         Jw = None
         if want_w:
-            Jw = (2.0 * w / nu**2) * (self.L2 @ x) + (1.0 / nu) * (self.L1 @ x)
+            DQ = self.D @ Q
+            Jw = ((2.0 * w / nu**2) * ((self.D @ DQ) @ sys.M.T) + (1.0 / nu) * (DQ @ sys.C.T)).reshape(-1)
             if has_v:
                 tv = np.einsum("jil,lj->ji", dv.reshape(N, n, n), vdw)
                 Jw = Jw + (self.P @ tv).reshape(-1)
@@ -519,6 +548,14 @@ class HBProblem:
         """(m, m) matrix sum_j P[:, j] (dq_j E[j, :] + dv_j (E D)[j, :]) in the (g, i), (h, l) layout.
 
         dq, dv: (N, n*n) time-domain jacobians (dv already multiplied by w/nu, or None).
+
+        Block (g, h) of the result is ``sum_j P[g, j] E[j, h] dq_j``. With the product-to-sum
+        identities (cos k th cos l th = (cos (k-l) th + cos (k+l) th)/2, ...) the weights
+        ``P[g, j] E[j, h]`` are a fixed combination ``_w_e`` (G^2, 2(2H+1)) of the rows
+        cos(k theta_j), sin(k theta_j), k = 0..2H (``_f2h``): the sums are the discrete Fourier
+        coefficients up to 2H of the entries (i, l) of dq that are nonzero at some sample (the
+        element families couple few DOF pairs), combined and scattered into the (G, n, G, n) array.
+        The dq' part uses ``_w_ed``, the same weights times D (the derivative of E's columns).
         """
         n, G, m = self.n, self.G, self.m
         if n == 1:
@@ -526,11 +563,19 @@ class HBProblem:
             if dv is not None:
                 J = J + (self.P * dv[:, 0]) @ self.ED
             return J
-        A = self.P[:, :, None] * dq[None, :, :]                         # (G, N, n*n)
-        J = np.tensordot(A, self.E, axes=([1], [0]))                    # (G, n*n, G)
+        used = np.any(dq != 0.0, axis=0)
         if dv is not None:
-            J = J + np.tensordot(self.P[:, :, None] * dv[None, :, :], self.ED, axes=([1], [0]))
-        return J.reshape(G, n, n, G).transpose(0, 1, 3, 2).reshape(m, m)
+            used |= np.any(dv != 0.0, axis=0)
+        nz = np.flatnonzero(used)
+        # the products by scipy's BLAS, as the LU factorisations of the continuation (scipy.linalg): with
+        # NumPy's BLAS too, two OpenBLAS thread pools alternate and, on a loaded machine, wait for each other
+        gemm = sla.blas.dgemm
+        T = gemm(1.0, self._w_e, gemm(1.0, self._f2h, dq[:, nz]))       # (G*G, nnz)
+        if dv is not None:
+            T = gemm(1.0, self._w_ed, gemm(1.0, self._f2h, dv[:, nz]), 1.0, T)
+        J = np.zeros((G, n, G, n))
+        J[:, nz // n, :, nz % n] = T.reshape(G, G, nz.size).transpose(2, 0, 1)
+        return J.reshape(m, m)
 
     def velocity_galerkin(self, x: np.ndarray, w: float) -> np.ndarray:
         """Galerkin matrix (m, m) of ``dfdv`` along the solution (used by Hill's method)."""
@@ -684,6 +729,7 @@ def _newton(prob: HBProblem, x: np.ndarray, w: float, tol: float, max_iter: int)
                                     f"tolerance {tol * scale:.1e})")
 
 
+@single_blas_thread()
 def solve_hb(system: SecondOrderSystem, w: float, H: int, x0=None, nu: int = 1, N: int | None = None,
              tol: float = 1e-10, max_iter: int = 50, problem: HBProblem | None = None) -> HBSolution:
     """Periodic solution of ``system`` at frequency ``w`` with H harmonics of ``w/nu``.

@@ -28,14 +28,19 @@ import numpy as np
 from ..errors import ConfigError
 from ..model.elements import helical_mesh
 from ..model.spec import DynamicsSpec
-from ..systems.train_batch import train_batch
+from ..systems.train_batch import TrainBatch, train_batch
 from ..systems.train_statics import static_equilibrium
 from .floquet import STABILITY_TOL, detect_bifurcations
 from .hb import SecondOrderSystem
+from .train_aft import COMPILED_FAMILIES, train_aft
 
 __all__ = ["train_second_order", "train_branch_stability", "check_periodic"]
 
 _ROLLING = ("ball_bearing", "roller_bearing")
+#: The compiled evaluation is used for sample sets of at least this many phases (an AFT grid, N >= 4H+1),
+#: and kept for this many sample sets.
+_AFT_MIN_SAMPLES = 8
+_AFT_CACHE = 4
 #: A frequency ratio within this (relative) of an integer counts as that integer (the ratios are
 #: products of tooth-count quotients, exact only to round-off).
 _INTEGER_TOL = 1e-9
@@ -98,7 +103,9 @@ def train_second_order(spec: DynamicsSpec, q_static: np.ndarray | None = None) -
     -------
     SecondOrderSystem
         M, C, K (n, n) of the spec's linear elements; ``nonlinear``, ``jacobian`` the element families,
-        vectorised over the samples with w (a float or (N,) array) as the excitation frequency omega_e;
+        vectorised over the samples with w (a float or (N,) array) as the excitation frequency omega_e
+        (for a float w, meshes and rolling bearings by the compiled code of
+        :mod:`herringbone.resonance.train_aft`, its phase-only terms kept for the last phases seen);
         ``forcing`` f_const + f_fluct cos(r_f psi); ``gauge`` the rigid rotation (or None).
 
     Raises
@@ -115,10 +122,32 @@ def train_second_order(spec: DynamicsSpec, q_static: np.ndarray | None = None) -
             raise ValueError(f"static equilibrium of train '{spec.name}' (the HB initial guess): {eq.message}")
         q_static = eq.q
 
+    compiled: dict = {}   # compiled evaluators (train_aft.TrainAFT) of the last sample sets, by their phases
+    supported = all(f in COMPILED_FAMILIES for f in spec.families)
+
+    def fast(psi, w):
+        """The compiled evaluator at the phases psi (an AFT sample set: at least _AFT_MIN_SAMPLES) for a
+        scalar w, or None (the NumPy path: time integration, w per sample)."""
+        if not supported or np.ndim(w) != 0 or np.ndim(psi) != 1 or np.size(psi) < _AFT_MIN_SAMPLES:
+            return None
+        key = np.asarray(psi, dtype=float).tobytes()
+        ev = compiled.get(key)
+        if ev is None:
+            if len(compiled) >= _AFT_CACHE:
+                compiled.pop(next(iter(compiled)))
+            ev = compiled[key] = train_aft(spec, psi)
+        return ev
+
     def nonlinear(psi, q, v, w):
+        ev = fast(psi, w)
+        if ev is not None:
+            return ev.force(q, v, w)
         return spec.dynamic_force(psi, q, v, linear=False, omega=w)
 
     def jacobian(psi, q, v, w):
+        ev = fast(psi, w)
+        if ev is not None:
+            return ev.jacobian(q, v, w)
         return spec.dynamic_jacobian(psi, q, v, linear=False, omega=w)
 
     def forcing(psi, w):
@@ -138,6 +167,28 @@ def _neutral_complement(batch, n_state: int) -> np.ndarray:
     if rigid is None:
         return np.eye(n_state)
     return np.linalg.svd(np.eye(n_state) - rigid @ rigid.T)[0][:, : n_state - rigid.shape[1]]
+
+
+def _batch_at_speeds(spec: DynamicsSpec, omega: np.ndarray) -> TrainBatch:
+    """The kernel batch of P = len(omega) copies of ``spec``, copy p at omega_e = omega[p].
+
+    The same arrays as ``train_batch([replace(spec, omega=w) for w in omega])`` without packing P
+    points: the packers give every per-point array a trailing points axis and leave the shared ones
+    as they are (:mod:`herringbone.model.elements.packing`), so the arrays whose shape differs
+    between the batches of one and of two copies are the per-point ones; they are repeated P times.
+    """
+    one, two = train_batch([spec]), train_batch([spec, spec])
+    P = int(omega.size)
+
+    def tile(a1, a2):
+        if isinstance(a1, tuple):
+            return tuple(tile(x1, x2) for x1, x2 in zip(a1, a2))
+        if isinstance(a1, np.ndarray) and a1.shape != np.shape(a2):
+            return np.ascontiguousarray(np.repeat(a1, P, axis=-1))
+        return a1
+
+    glob, lin, fams = tile(one.glob, two.glob), tile(one.lin, two.lin), tile(one.fams, two.fams)
+    return TrainBatch(specs=(spec,) * P, glob=glob, lin=lin, fams=fams, kernel=one.kernel).at_speed(omega)
 
 
 def train_branch_stability(spec: DynamicsSpec, branch, eps: float = 1e-6, steps_per_period: int = 256):
@@ -174,8 +225,8 @@ def train_branch_stability(spec: DynamicsSpec, branch, eps: float = 1e-6, steps_
     for i in range(n_pts):
         q, v = branch.solution(i).state(np.array([0.0]))
         y0[:n, i], y0[n:, i] = q[:, 0], v[:, 0]
-    points = [replace(spec, omega=float(w)) for w in branch.w]
-    batch = train_batch(points).tiled(ns + 1)  # copy 0: the orbit; copies 1..2n: displaced along each state axis
+    # copy 0: the orbit; copies 1..2n: displaced along each state axis; column k n_pts + i has omega_e = w_i
+    batch = _batch_at_speeds(spec, np.tile(np.asarray(branch.w, dtype=float), ns + 1))
     h = eps * np.maximum(1.0, np.abs(y0).max(axis=0))
     Y = np.tile(y0, (1, ns + 1))
     for k in range(ns):
