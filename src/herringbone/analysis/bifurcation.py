@@ -51,7 +51,8 @@ from ..integrate.fixed_step import ProgressCallback, DeferredInterrupt
 from ..systems.base import System
 from .classify import MotionClass
 from .pipeline import Collector, PipelineSettings, classify_points, forcing_frequencies, lyapunov_points
-from .settle import settled_period
+from .multifrequency import modulation_frequencies
+from .settle import MODULATED_MAX_PERIOD, modulated_window, settled_modulated, settled_period
 from .spectra import spectrum_waterfall
 
 __all__ = ["SweepData", "sweep", "sweep_directions", "lane_segments", "EARLY_END"]
@@ -140,6 +141,7 @@ class _Plan:
     settings: PipelineSettings
     early_end: str
     rtol: float
+    rtol_modulated: float
     block: int
     names: tuple | None
     classify_on: str | None
@@ -178,6 +180,7 @@ class _Job:
     rec_start: int | None = None  # global period at which its recording began
     history: list = field(default_factory=list)
     collector: Collector | None = None
+    nus: np.ndarray | None = None  # its modulating frequencies (cycles per excitation period), once known
 
     @property
     def index(self) -> int:
@@ -246,6 +249,11 @@ class _Engine:
         system.advance(y, period * spp, B * spp, spp, out, 0, every, diverged)
         psi = (period * spp + every * np.arange(1, n_rec + 1)) * (2.0 * np.pi / spp)
         recording = np.array([self.records_in(j, period + B) for j in jobs])
+        if any(j.test and j.nus is None for j in jobs):
+            forcing = forcing_frequencies(system)
+            for p, j in enumerate(jobs):
+                if j.nus is None:
+                    j.nus = modulation_frequencies(forcing[p])
         obs = system.observe(psi, out) if self.observe is None else self.observe(system, psi, out, full=recording)
         if self.keys is None:
             self.keys = [self.plan.classify_on] if self.plan.classify_on else list(self.plan.names or obs)
@@ -286,6 +294,8 @@ class _Engine:
                 strobe = np.stack([obs[k][per - 1:(stop - period) * per:per, p] for k in self.keys], axis=1)
                 job.history.append(strobe)
                 keep = 2 * B + st.max_period
+                if job.nus is not None and job.nus.size:
+                    keep = max(keep, 3 * modulated_window(job.nus, min(st.max_period, MODULATED_MAX_PERIOD)))
                 hist = np.concatenate(job.history)[-keep:]
                 job.history = [hist]
             if t_end <= end:
@@ -293,6 +303,9 @@ class _Engine:
             elif job.test:
                 span = max(float(np.ptp(obs[k][:, p])) for k in self.keys)
                 n = settled_period(job.history[0], span, rtol=plan.rtol, block=B, max_period=st.max_period)
+                if not n and job.nus is not None and job.nus.size:
+                    n = settled_modulated(job.history[0], span, job.nus, rtol=plan.rtol_modulated,
+                                          max_period=st.max_period)
                 if n:
                     job.rec_start = end
                     run.settled[i] = n
@@ -361,6 +374,7 @@ def sweep_directions(
     lanes: int = 1,
     early_end: str = "continued",
     settle_rtol: float = 1e-6,
+    settle_rtol_modulated: float = 1e-3,
     settle_block: int = 8,
     lyapunov: bool = False,
     lyapunov_periods: int = LYAPUNOV_PERIODS,
@@ -407,6 +421,11 @@ def sweep_directions(
         points only, every point, or none (fixed transient).
     settle_rtol : float
         Tolerance of the settling test, relative to the attractor's size (> 0).
+    settle_rtol_modulated : float
+        The same for a point forced at frequencies incommensurate with the excitation (a train's ball-pass
+        frequencies), whose motion is at best locked with a modulation
+        (:func:`~herringbone.analysis.settle.settled_modulated`; its fit's truncation is about 1e-4 of the
+        size, so the default is the classifier's curve tolerance, 1e-3).
     settle_block : int
         Periods per block of the global clock: the settling test runs at the end of every block.
     lyapunov : bool
@@ -449,8 +468,9 @@ def sweep_directions(
         raise ValueError("values must be in increasing order")
     if early_end not in EARLY_END:
         raise ValueError(f"early_end = {early_end!r} must be one of {', '.join(EARLY_END)}")
-    if not settle_rtol > 0 or settle_block < 1 or recorded_periods < 1 or transient_periods < 0:
-        raise ValueError(f"settle_rtol = {settle_rtol} must be > 0, settle_block = {settle_block} >= 1, "
+    if not settle_rtol > 0 or not settle_rtol_modulated > 0 or settle_block < 1 or recorded_periods < 1 or transient_periods < 0:
+        raise ValueError(f"settle_rtol = {settle_rtol} and settle_rtol_modulated = {settle_rtol_modulated} must be "
+                         f"> 0, settle_block = {settle_block} >= 1, "
                          f"recorded_periods = {recorded_periods} >= 1, transient_periods = {transient_periods} >= 0")
     if not directions:
         raise ValueError("directions must name at least one of 'up', 'down'")
@@ -462,7 +482,7 @@ def sweep_directions(
     if spectrum_of:
         spectrum_periods = min(spectrum_periods, recorded_periods)
         f_max = spectrum_max_frequency or 2.0 / float(np.min(build(vals[[0, -1]]).period))  # twice the highest f_exc
-    plan = _Plan(settings, early_end, settle_rtol, settle_block, tuple(observables) if observables else None,
+    plan = _Plan(settings, early_end, settle_rtol, settle_rtol_modulated, settle_block, tuple(observables) if observables else None,
                  classify_on, tuple(spectrum_of), spectrum_periods if spectrum_of else 0, spectrum_bins)
     runs = [_Run(d, N) for d in directions]
     engine = _Engine(build, vals, plan, runs, chains, initial, observe, progress,

@@ -38,7 +38,7 @@ import numpy as np
 
 from .classify import LYAPUNOV_ZERO, K_CHAOTIC, K_REGULAR, MotionClass, _optional_finite, classify_motion
 
-__all__ = ["modulation_frequencies", "combination_frequencies", "fit_modulation", "lattice_lines",
+__all__ = ["modulation_frequencies", "combination_frequencies", "fit_modulation", "predict_next_window", "lattice_lines",
            "classify_multifrequency", "CURVE_RTOL", "MAX_ORDER", "LINE_RTOL", "LINE_ORDER"]
 
 #: Default fit residual (rms, relative to the attractor's size) below which the points lie on the curve.
@@ -205,6 +205,58 @@ def fit_modulation(points: np.ndarray, nus: np.ndarray, n: int = 1, *, max_order
             "residuals": res,
         }
     return None
+
+
+@functools.lru_cache(maxsize=256)
+def _next_window_map(nus: tuple, n: int, window: int, order: int) -> np.ndarray | None:
+    """(window, window) matrix taking a window's samples to the predictions at the next window's samples
+    (the least-squares fit of :func:`fit_modulation` at ``order`` per residue class, evaluated ahead)."""
+    freqs, sins, _ = _columns(nus, order, n)
+    n_col = 1 + freqs.size + int(sins.sum())
+    idx = np.arange(window)
+    out = np.zeros((window, window))
+    for j in range(n):
+        c = idx[j::n]
+        if c.size < _SAMPLES_PER_COEFFICIENT * n_col:
+            return None
+        A = _design(c, freqs, sins)
+        G = A.T @ A
+        G[np.diag_indices_from(G)] += 1e-12 * np.trace(G) / G.shape[0]  # the ridge of _least_squares
+        out[np.ix_(c, c)] = _design(c + window, freqs, sins) @ np.linalg.solve(G, A.T)
+    return out
+
+
+def predict_next_window(points: np.ndarray, nus: np.ndarray, n: int = 1, *, order: int = 2) -> np.ndarray | None:
+    """The samples that follow a window of a mesh-locked, settled motion, predicted from the window.
+
+    The fit of :func:`fit_modulation` (each residue class ``k mod n`` a trigonometric polynomial of total
+    order ``order`` in the forcing phases ``2 pi nu_i k``) of the W samples ``points`` (W, d), evaluated at
+    the W samples after them. A motion locked to the excitation with period n and settled continues on its
+    curve, so the next window's samples differ from the prediction by the fit's truncation only; a
+    remnant of the transient, or a frequency of the motion's own, adds to the difference.
+
+    Parameters
+    ----------
+    points : array_like (W, d)
+        Once-per-excitation-period samples; W a multiple of n.
+    nus : array_like (k,)
+        Modulating frequencies (:func:`modulation_frequencies`), cycles per excitation period.
+    n : int
+    order : int
+
+    Returns
+    -------
+    ndarray (W, d) or None
+        None if a class has fewer than two samples per coefficient.
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim == 1:
+        pts = pts[:, None]
+    if pts.shape[0] % n:
+        raise ValueError(f"the window's {pts.shape[0]} samples must be a multiple of n = {n}")
+    key = tuple(float(v) for v in np.asarray(nus, dtype=float).ravel())
+    m = _next_window_map(key, int(n), pts.shape[0], int(order))
+    return None if m is None else m @ pts
 
 
 def lattice_lines(signal: np.ndarray, samples_per_period: int, nus: np.ndarray, n: int = 1, *,

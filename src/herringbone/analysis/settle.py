@@ -15,6 +15,18 @@ stroboscopic points n periods apart, over the last two blocks of ``block`` perio
   newest point from the settled orbit is at most about ``last r / (1 - r)``, and the orbit has
   settled when that is <= tol;
 
+Under forcing at frequencies incommensurate with the excitation (a gear train's ball-pass frequencies),
+no motion is strictly periodic and the test above never passes. :func:`settled_modulated` tests
+instead whether the motion is locked to the excitation with period n and a modulation, and settled: each
+of three consecutive windows of W samples (W = n x twice the coefficients of the modulation fit of
+:func:`~herringbone.analysis.multifrequency.predict_next_window`) predicts the next, and with ``prev`` the
+largest error of predicting the second window from the first and ``last`` of the third from the second,
+the motion has settled when ``last <= tol`` and either it no longer shrinks (``last >= prev``: the fit's
+own truncation, the floor) or, taking the remnant as decaying geometrically at r = last / prev per
+window, the error and all that is still to come, ``last / (1 - r)``, is within tol. tol is ``rtol`` times the attractor's size: the truncation floor of a
+low-order fit is about 1e-4 of the size for the paper's train, so this test takes an rtol near the
+motion classifier's own curve tolerance (1e-3), not the 1e-6 of the periodic test.
+
 The first n that passes is reported; it may be a multiple of the motion's period (a transient that spirals
 in may pass at n = 7 before n = 1 when its rotation per period is close to 2 pi / 7); the recorded points
 decide the period (:func:`herringbone.analysis.classify.classify_motion`). tol is ``rtol`` times the
@@ -27,7 +39,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["settled_period"]
+from .multifrequency import combination_frequencies, predict_next_window
+
+#: Total order of the modulation fit of :func:`settled_modulated`.
+MODULATED_ORDER = 2
+#: Largest period n that :func:`settled_modulated` tests (its windows grow with n).
+MODULATED_MAX_PERIOD = 4
+
+__all__ = ["settled_period", "settled_modulated", "modulated_window", "MODULATED_ORDER", "MODULATED_MAX_PERIOD"]
 
 
 def settled_period(history: np.ndarray, span: float, *, rtol: float, block: int, max_period: int) -> int:
@@ -73,3 +92,52 @@ def settled_period(history: np.ndarray, span: float, *, rtol: float, block: int,
         if lj * r / (1.0 - r) <= tol:
             return int(n)
     return 0
+
+
+def modulated_window(nus: np.ndarray, n: int) -> int:
+    """Samples per window of :func:`settled_modulated` for period n: n times twice the coefficients of a
+    residue class's fit (1 + 2 m, m the combinations of the forcing frequencies up to :data:`MODULATED_ORDER`)."""
+    m = len(combination_frequencies(np.asarray(nus, dtype=float), MODULATED_ORDER))
+    return int(n) * 2 * (1 + 2 * m)
+
+
+def settled_modulated(history: np.ndarray, span: float, nus: np.ndarray, *, rtol: float, max_period: int) -> int:
+    """The smallest period n <= min(``max_period``, :data:`MODULATED_MAX_PERIOD`) onto which the motion has
+    settled, locked to the excitation and modulated at the frequencies ``nus``, or 0 (module docstring).
+
+    Parameters
+    ----------
+    history : ndarray (k, m)
+        Stroboscopic points, oldest first (k >= 3 :func:`modulated_window` (nus, n) is needed to test n).
+    span : float
+        Size of the attractor.
+    nus : ndarray (j,)
+        Modulating frequencies, cycles per excitation period
+        (:func:`~herringbone.analysis.multifrequency.modulation_frequencies`), at least one.
+    rtol : float
+        Tolerance relative to ``span``.
+    max_period : int
+    """
+    h = np.asarray(history, dtype=float)
+    tol = rtol * float(span) + 1e-12
+    k = h.shape[0]
+    for n in range(1, min(max_period, MODULATED_MAX_PERIOD) + 1):
+        w = modulated_window(nus, n)
+        if k < 3 * w:
+            break
+        a, b, c = h[k - 3 * w:k - 2 * w], h[k - 2 * w:k - w], h[k - w:]
+        pa, pb = predict_next_window(a, nus, n, order=MODULATED_ORDER), predict_next_window(b, nus, n, order=MODULATED_ORDER)
+        if pa is None or pb is None:
+            continue
+        prev, last = float(np.abs(b - pa).max()), float(np.abs(c - pb).max())
+        if not (np.isfinite(prev) and np.isfinite(last)):
+            return 0
+        if last > tol:
+            continue
+        if last >= prev:
+            return n
+        r = min(last / prev, 0.999)
+        if last / (1.0 - r) <= tol:
+            return n
+    return 0
+
