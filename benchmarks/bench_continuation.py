@@ -62,6 +62,9 @@ def main() -> None:
     ap.add_argument("--settle-rtol", type=float, default=1e-6)
     ap.add_argument("--tol", type=float, default=1e-3, help="Poincaré difference counted, relative to the size")
     ap.add_argument("--skip-lanes", action="store_true", help="only the continuation run")
+    ap.add_argument("--fixed-continuation", action="store_true",
+                    help="also one chain per direction with the fixed transient (early_end='none'), compared with "
+                         "the early-ending continuation")
     ap.add_argument("--json", help="write the numbers to this file")
     args = ap.parse_args()
 
@@ -85,6 +88,8 @@ def main() -> None:
     print(f"warm-up (compile/cache load) {info['warmup_s']:.1f} s")
     runs = {}
     cases = [("continuation", dict(lanes=1, early_end="continued", settle_rtol=args.settle_rtol))]
+    if args.fixed_continuation:
+        cases.insert(0, ("fixed continuation", dict(lanes=1, early_end="none")))
     if not args.skip_lanes:
         cases.insert(0, ("lanes", dict(lanes=args.lanes, early_end="none")))
     for name, kw in cases:
@@ -106,6 +111,13 @@ def main() -> None:
         for d in ds.direction.values:
             print(f"  regimes {d}: " + res.regime_table(str(d)).replace("\n", "; "))
         print(f"  up and down differ at {len(res.hysteresis())} values")
+    if "fixed continuation" in runs:
+        info["comparison_fixed"] = compare(runs["fixed continuation"], runs["continuation"], args.tol)
+        for d, c in info["comparison_fixed"].items():
+            print(f"continuation, early end against fixed transient, sweep {d}: regime differs at "
+                  f"{c['regime_differs']} of {len(values)} values {c['regime_differs_at']}; Poincaré points differ "
+                  f"by > {args.tol:g} of the size at {c['poincare_differs']}; median relative difference "
+                  f"{c['median_relative_difference']:.2g}")
     if "lanes" in runs:
         info["comparison"] = compare(runs["lanes"], runs["continuation"], args.tol)
         info["speed_ratio"] = info["lanes"]["wall_s"] / info["continuation"]["wall_s"]

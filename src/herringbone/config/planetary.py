@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from ..errors import ConfigError
+from .validation import validation_messages
 
 __all__ = ["Support", "CentralMember", "PlanetSet", "StageMeshes", "ToothNumbers", "PlanetaryStage",
            "parse_stage", "PlanetarySpec", "CENTRAL", "FREE", "GROUNDED"]
@@ -241,16 +242,6 @@ class PlanetaryStage(_Spec):
         return all(abs(p - 360.0 * k / n) < 1e-9 for k, p in enumerate(psi))
 
 
-def _format(err: ValidationError) -> list[str]:
-    out = []
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"])
-        msg = e["msg"].removeprefix("Value error, ")
-        if e["type"] in ("value_error", "assertion_error") or not loc:
-            out.extend(f"{loc + ': ' if loc else ''}{line}" for line in msg.splitlines())
-        else:
-            out.append(f"{loc} = {e.get('input')!r}: {msg}")
-    return out
 
 
 def parse_stage(data: dict, source: str = "planetary stage") -> PlanetaryStage:
@@ -262,7 +253,7 @@ def parse_stage(data: dict, source: str = "planetary stage") -> PlanetaryStage:
     try:
         return PlanetaryStage.model_validate(data)
     except ValidationError as err:
-        raise ConfigError(_format(err), source) from None
+        raise ConfigError(validation_messages(err), source) from None
 
 
 class PlanetarySpec(PlanetaryStage):

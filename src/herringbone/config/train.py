@@ -36,6 +36,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationIn
 from ..errors import ConfigError
 from .planetary import PlanetarySpec
 from .schema import IntegrationConfig
+from .validation import validation_messages
 
 __all__ = [
     "StationSpec", "SegmentSpec", "ShaftSpec", "GearSpec", "MeshSpec", "SpringSpec", "CouplingSpec",
@@ -631,15 +632,7 @@ def _named_loc(loc: tuple, data) -> str:
 
 
 def _format(err: ValidationError, data=None) -> list[str]:
-    out = []
-    for e in err.errors():
-        loc = _named_loc(e["loc"], data)
-        msg = e["msg"].removeprefix("Value error, ")
-        if e["type"] in ("value_error", "assertion_error") or not loc:
-            out.extend(f"{loc + ': ' if loc else ''}{line}" for line in msg.splitlines())
-        else:
-            out.append(f"{loc} = {e.get('input')!r}: {msg}")
-    return out
+    return validation_messages(err, lambda loc: _named_loc(loc, data))
 
 
 def parse_train(data: dict, source: str = "train configuration", base_dir: str | Path | None = None) -> TrainConfig:

@@ -108,14 +108,17 @@ class BorderedLU:
         itself if the solve fails (the rule of ``continuation._tangent``)."""
         e = np.zeros(self.m + self.k + 1)
         e[self.m] = 1.0
-        t = self.solve(e)
-        nt = np.linalg.norm(t)
-        if not np.isfinite(nt) or nt == 0:
-            return t_prev.copy()
-        t /= nt
-        if t @ t_prev < 0:
-            t = -t
-        return t
+        return oriented_unit(self.solve(e), t_prev)
+
+
+def oriented_unit(t: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
+    """``t`` normalised and turned to point along ``t_prev``; ``t_prev`` itself if ``t`` is zero or not finite
+    (a tangent solve that failed)."""
+    nt = np.linalg.norm(t)
+    if not np.isfinite(nt) or nt == 0:
+        return t_prev.copy()
+    t = t / nt
+    return -t if t @ t_prev < 0 else t
 
 
 def chord_correct(prob, lu: BorderedLU, z0: np.ndarray, a: np.ndarray, c: float, tol: float, valid,

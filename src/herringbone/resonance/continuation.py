@@ -51,7 +51,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from .blas_threads import single_blas_thread
-from .chord import BorderedLU, _augmented, _rhs, chord_correct
+from .chord import BorderedLU, _augmented, _rhs, chord_correct, oriented_unit
 from .hb import HBProblem, HBSolution, SecondOrderSystem, _lin_solve, fourier_extrema, illinois, solve_hb
 
 __all__ = ["Branch", "BranchPeak", "continue_branch", "trace", "CHORD_MIN_UNKNOWNS"]
@@ -292,14 +292,8 @@ def _tangent(J: np.ndarray, Jw: np.ndarray, t_prev: np.ndarray | None, direction
         if t[-1] * direction < 0 or (t[-1] == 0 and t[0] < 0):
             t = -t
         return t / np.linalg.norm(t)
-    t = _lin_solve(_augmented(J, Jw, t_prev, m, k), _rhs(np.zeros(J.shape[0]), 1.0, m, k), k, m)
-    nt = np.linalg.norm(t)
-    if not np.isfinite(nt) or nt == 0:
-        return t_prev.copy()
-    t /= nt
-    if t @ t_prev < 0:
-        t = -t
-    return t
+    return oriented_unit(_lin_solve(_augmented(J, Jw, t_prev, m, k), _rhs(np.zeros(J.shape[0]), 1.0, m, k), k, m),
+                         t_prev)
 
 
 class _Corrector:
