@@ -19,9 +19,10 @@ def galerkin_weights(theta: np.ndarray, H: int, N: int) -> tuple[np.ndarray, np.
     """The rows F (2(2H+1), N) = [cos(k theta); sin(k theta)], k = 0..2H, and the weights
     W (G^2, 2(2H+1)) with ``(W @ F)[g*G + h, j] = P[g, j] E[j, h]`` (P = (2/N) E^T, first row halved).
 
-    Column g of E is (c, k) = cos(k theta) (g = 0 or 2k-1) or (s, k) = sin(k theta) (g = 2k), and
-    (c,k)(c,l) = [c_|k-l| + c_k+l]/2, (s,k)(s,l) = [c_|k-l| - c_k+l]/2,
-    (c,k)(s,l) = [s_k+l + sgn(l-k) s_|l-k|]/2, (s,k)(c,l) = [s_k+l + sgn(k-l) s_|k-l|]/2.
+    Column g of E is (c, k) = cos(k theta) (g = 0 or 2k-1) or (s, k) = sin(k theta) (g = 2k), and, with
+    ``c_m`` = cos(m theta) and ``s_m`` = sin(m theta),
+    ``(c,k)(c,l) = [c_|k-l| + c_k+l]/2``, ``(s,k)(s,l) = [c_|k-l| - c_k+l]/2``,
+    ``(c,k)(s,l) = [s_k+l + sgn(l-k) s_|l-k|]/2``, ``(s,k)(c,l) = [s_k+l + sgn(k-l) s_|k-l|]/2``.
 
     Parameters
     ----------
