@@ -12,10 +12,26 @@ from herringbone.cli import app
 
 
 @pytest.mark.parametrize("fidelity", ["tiny", pytest.param("quick", marks=pytest.mark.slow)])
-def test_study_paper_writes_the_report_with_every_figure(tmp_path, fidelity):
+def test_study_paper_writes_the_report_with_every_figure(tmp_path, fidelity, monkeypatch):
+    import herringbone.studies.paper as paper
+
+    seen = []
+    original = paper._Progress.__init__
+
+    def recording(self, callback, total):  # record every value the study reports to the command's bar
+        original(self, lambda done, tot: (seen.append((done, tot)), callback and callback(done, tot)), total)
+
+    monkeypatch.setattr(paper._Progress, "__init__", recording)
     out = tmp_path / "paper"
     r = CliRunner().invoke(app, ["study", "paper", "-o", str(out), "--fidelity", fidelity])
     assert r.exit_code == 0, r.output
+    # the bar rises monotonically to its total, and the primary-resonance part (its last RESONANCE_SHARE)
+    # reports each of its five parts instead of sitting at 70 % until the end
+    done = [d for d, _ in seen]
+    total = seen[-1][1]
+    assert done == sorted(done) and done[-1] == total
+    tail = sorted({d for d in done if d > (1.0 - paper.RESONANCE_SHARE) * total * 1.0001})
+    assert len(tail) >= 5
     html = (out / "report.html").read_text()
     summary = json.loads((out / "summary.json").read_text())
     figures = [f["file"] for s in summary["sections"] for f in s["figures"]]

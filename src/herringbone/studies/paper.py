@@ -148,6 +148,11 @@ REGIME_COLUMNS = ["value", "motion", "contact (line 1)", "dominant frequency [1/
                   "largest Lyapunov exponent [1/period] (3 sigma)", "peak |dx_n/dtau| (line 1)"]
 
 
+#: Share of the primary-resonance sections in the study's time at full fidelity: 40 s of 135 s on the 2-core
+#: machine (2026-12-24, idle), for the progress bar only.
+RESONANCE_SHARE = 0.3
+
+
 def study_plan(fidelity: str = "full") -> Plan:
     """Estimated work, time and peak memory of :func:`run_paper_study` at ``fidelity``, run by run.
 
@@ -219,7 +224,10 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     n_bif = fid.frequencies * (fid.transient + fid.recorded)
     n_par = len(PARAMETER_STUDIES) * (fid.parameter_values + 4) * (fid.transient + fid.recorded)
     n_resp = 2 * 6 * (fid.response_transient + fid.response_recorded + fid.lyapunov_periods)
-    tracker = _Progress(progress, 2 * 2 * n_bif + n_par + n_resp)
+    tracked = 2 * 2 * n_bif + n_par + n_resp
+    # the primary-resonance part, continuations rather than point-periods, weighted by its measured share of
+    # the study's time at full fidelity (RESONANCE_SECONDS of about 135 s, 2026-12-24): a guide for the bar
+    tracker = _Progress(progress, tracked * (1.0 + RESONANCE_SHARE / (1.0 - RESONANCE_SHARE)))
     sections = []
 
     # ---- model and linear modes
@@ -359,7 +367,8 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     # ---- primary resonance (Eqs. 37-58, Figs. 22-24) and its cross-validation
     from .resonance import resonance_sections
 
-    sections += resonance_sections(w, repro, bifs["reproduction"].dataset, fast=fidelity != "full")
+    sections += resonance_sections(w, repro, bifs["reproduction"].dataset, fast=fidelity != "full",
+                                   progress=tracker.part(tracker.total - tracker.done))
     if progress is not None:
         progress(int(tracker.total), int(tracker.total))
 

@@ -439,17 +439,35 @@ def _bifurcation_findings(bifurcations: list[dict]) -> list[str]:
             for kind, ws in by_kind.items()]
 
 
+#: Relative cost of the parts of :func:`resonance_sections` for its progress: their seconds at full fidelity on
+#: the 2-core machine (2026-12-24, idle), in the order they run. Their sum is :data:`RESONANCE_SECONDS`.
+RESONANCE_PARTS = (("multiple scales", 2.5), ("cross-validation", 14.6), ("reduced-model locus", 17.3),
+                   ("train branch", 4.9), ("train locus", 0.8))
+RESONANCE_SECONDS = sum(s for _, s in RESONANCE_PARTS)
+
+
 def resonance_sections(w: Writer, config, bif_ds: xr.Dataset | None = None, *,
-                       fast: bool = False) -> list[dict]:
+                       fast: bool = False, progress=None) -> list[dict]:
     """All primary-resonance sections: Figs. 22-24, the reduced-model cross-validation, the train's branch.
 
     ``config``: anything :func:`~herringbone.config.run.as_run_config` accepts. The branch needs a frozen
     cage (a periodic solution must exist); a configuration with a rotating cage is studied with the cage
-    frozen and the section says so.
+    frozen and the section says so. ``progress(done, total)``, optional, after each part, in the measured
+    seconds of :data:`RESONANCE_PARTS` (a guide: the parts are continuations of unknown length).
     """
+    done = [0.0]
+
+    def finished(k: int) -> None:
+        done[0] += RESONANCE_PARTS[k][1]
+        if progress is not None:
+            progress(done[0], RESONANCE_SECONDS)
+
     sections = mms_sections(w, n_grid=80 if fast else 200)
+    finished(0)
     sections.append(sdof_cross_validation(w, fast=fast))
+    finished(1)
     sections.append(sdof_locus_section(w, fast=fast))
+    finished(2)
     config = as_run_config(config)
     frozen = {"bearings.cage": "frozen"} if config.flat is not None else {"cage": "frozen"}
     rotating = (config.flat.bearings.cage if config.flat is not None else config.train.cage) != "frozen"
@@ -459,9 +477,11 @@ def resonance_sections(w: Writer, config, bif_ds: xr.Dataset | None = None, *,
     if cfg is not config:
         sec["text"] += " (The configuration's cage rotates; this branch is computed with the cage frozen.)"
     sections.append(sec)
+    finished(3)
     pds = [e["w"] for e in events if e["kind"] == "period_doubling"]
     if pds:
         sections.append(gear_locus_section(w, cfg, max(pds), fast=fast))
+    finished(4)
     return sections
 
 
