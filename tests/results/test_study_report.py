@@ -32,6 +32,8 @@ def test_study_paper_writes_the_report_with_every_figure(tmp_path, fidelity, mon
     assert done == sorted(done) and done[-1] == total
     tail = sorted({d for d in done if d > (1.0 - paper.RESONANCE_SHARE) * total * 1.0001})
     assert len(tail) >= 5
+    # the point-period parts end where the resonance part begins (their weights sum to the tracked total)
+    assert max(d for d in done if d < tail[0]) <= (1.0 - paper.RESONANCE_SHARE) * total * 1.0001
     html = (out / "report.html").read_text()
     summary = json.loads((out / "summary.json").read_text())
     figures = [f["file"] for s in summary["sections"] for f in s["figures"]]
