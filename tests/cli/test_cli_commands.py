@@ -159,7 +159,7 @@ def test_resonance_command_multiple_scales_sections(tmp_path, monkeypatch):
         assert xr.open_dataset(tmp_path / "data" / f"{name}.nc").sizes
 
 
-@pytest.mark.slow  # about 2 minutes on 2 shared cores: harmonic balance, continuation and the 24-DOF branch
+@pytest.mark.slow  # about 35 s on the idle 2-core machine since 0.5.0 (2 minutes before): harmonic balance, continuation and the 24-DOF branch
 def test_resonance_command_full(tmp_path):
     r = runner.invoke(app, ["resonance", "paper", "-o", str(tmp_path), "--fast"])
     assert r.exit_code == 0, r.output

@@ -89,7 +89,7 @@ def test_paper_branch_stability_matches_the_24dof_path(paper):
 FOLD_24DOF = 0.7692444358555501
 
 
-@pytest.mark.slow  # 570 continuation points (45-100 s on the shared 2-core machine): the steps shrink at the fold
+# 570 continuation points (3.7 s since the HB speed-up of 0.5.0; it was slow-marked at 45-100 s): the steps shrink at the fold
 def test_paper_fold_matches_the_24dof_path(paper):
     spec, system = paper
     br = continue_branch(system, 0.80, 0.74, 5, N=96, max_step=0.01, max_points=1500)
