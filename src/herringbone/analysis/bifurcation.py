@@ -468,7 +468,8 @@ def sweep_directions(
         raise ValueError("values must be in increasing order")
     if early_end not in EARLY_END:
         raise ValueError(f"early_end = {early_end!r} must be one of {', '.join(EARLY_END)}")
-    if not settle_rtol > 0 or not settle_rtol_modulated > 0 or settle_block < 1 or recorded_periods < 1 or transient_periods < 0:
+    if (not settle_rtol > 0 or not settle_rtol_modulated > 0 or settle_block < 1 or recorded_periods < 1
+            or transient_periods < 0):
         raise ValueError(f"settle_rtol = {settle_rtol} and settle_rtol_modulated = {settle_rtol_modulated} must be "
                          f"> 0, settle_block = {settle_block} >= 1, "
                          f"recorded_periods = {recorded_periods} >= 1, transient_periods = {transient_periods} >= 0")
@@ -482,8 +483,8 @@ def sweep_directions(
     if spectrum_of:
         spectrum_periods = min(spectrum_periods, recorded_periods)
         f_max = spectrum_max_frequency or 2.0 / float(np.min(build(vals[[0, -1]]).period))  # twice the highest f_exc
-    plan = _Plan(settings, early_end, settle_rtol, settle_rtol_modulated, settle_block, tuple(observables) if observables else None,
-                 classify_on, tuple(spectrum_of), spectrum_periods if spectrum_of else 0, spectrum_bins)
+    plan = _Plan(settings, early_end, settle_rtol, settle_rtol_modulated, settle_block,
+                 tuple(observables) if observables else None, classify_on, tuple(spectrum_of), spectrum_periods if spectrum_of else 0, spectrum_bins)
     runs = [_Run(d, N) for d in directions]
     engine = _Engine(build, vals, plan, runs, chains, initial, observe, progress,
                      len(directions) * N * (transient_periods + recorded_periods), f_max)

@@ -38,7 +38,8 @@ import numpy as np
 
 from .classify import LYAPUNOV_ZERO, K_CHAOTIC, K_REGULAR, MotionClass, _optional_finite, classify_motion
 
-__all__ = ["modulation_frequencies", "combination_frequencies", "fit_modulation", "predict_next_window", "lattice_lines",
+__all__ = ["modulation_frequencies", "combination_frequencies", "fit_modulation", "predict_next_window", "window_samples",
+           "lattice_lines",
            "classify_multifrequency", "CURVE_RTOL", "MAX_ORDER", "LINE_RTOL", "LINE_ORDER"]
 
 #: Default fit residual (rms, relative to the attractor's size) below which the points lie on the curve.
@@ -224,6 +225,13 @@ def _next_window_map(nus: tuple, n: int, window: int, order: int) -> np.ndarray 
         G[np.diag_indices_from(G)] += 1e-12 * np.trace(G) / G.shape[0]  # the ridge of _least_squares
         out[np.ix_(c, c)] = _design(c + window, freqs, sins) @ np.linalg.solve(G, A.T)
     return out
+
+
+def window_samples(nus: np.ndarray, n: int = 1, *, order: int = 2) -> int:
+    """The fewest samples of a window that :func:`predict_next_window` can fit at ``order``: n residue classes
+    of two samples per coefficient each."""
+    freqs, sins, _ = _columns(tuple(float(v) for v in np.asarray(nus, dtype=float).ravel()), int(order), int(n))
+    return int(n) * _SAMPLES_PER_COEFFICIENT * (1 + freqs.size + int(sins.sum()))
 
 
 def predict_next_window(points: np.ndarray, nus: np.ndarray, n: int = 1, *, order: int = 2) -> np.ndarray | None:

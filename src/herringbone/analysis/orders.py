@@ -83,19 +83,12 @@ def train_order_reference(spec, lines, *, frozen_cage: bool) -> OrderReference:
 
     Notes
     -----
-    f_1 = omega_m / (2 pi z s / r): omega_m the reference mesh frequency [rad/s] and z, s, r the
-    teeth of the first helix's driver, its shaft's speed over the input shaft's and its mesh
-    frequency over the reference mesh's (as ``herringbone check`` reports the input speed).
+    f_1 = omega_m / (2 pi z s): omega_m the reference mesh frequency [rad/s] and z s its teeth times its
+    driving shaft's speed over the input shaft's (``spec.info["ref_teeth_speed"]``, as ``herringbone config
+    check`` reports the input speed; for a planetary stage Z_s |n_s - n_c| per unit input speed).
     """
     sc = spec.scales
-    helices = spec.info.get("helices") or []
-    teeth_speed = 1.0  # build_train's reference without a mesh
-    if "planetary" in spec.info:  # a planetary stage: its mesh frequency per unit input speed
-        teeth_speed = spec.info["planetary"]["mesh_teeth_speed"]
-    elif helices:
-        h = helices[0]
-        shaft = spec.topology.node_by_name[h.driver].shaft
-        teeth_speed = h.geometry.z1 * spec.info["shaft_speed"][shaft] / h.frequency_ratio
+    teeth_speed = spec.info["ref_teeth_speed"]  # the reference mesh's frequency per unit input speed
     excitation = [o for _, kind, o in lines if kind == "mesh" or (not frozen_cage and kind in _CAGE_EXCITATION)]
     if np.any(spec.f_fluct != 0.0):
         excitation.append(spec.fluct_ratio * teeth_speed)

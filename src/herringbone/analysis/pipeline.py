@@ -217,7 +217,8 @@ class Collector:
         self.observe, self.spp, self.names, self.keep, self.extra = observe, samples_per_period, names, keep, extra
         self.window = spectrum_periods * samples_per_period
         self.spectrum_of = tuple(spectrum_of) if spectrum_periods else ()
-        self.names_fed: list[str] | None = None
+        self.names_fed: list[str] | None = None  # the observables reduced, set by the first chunk
+        self.acc_k: dict[str, np.ndarray] | None = None  # running min, max, sum, sum of squares (K, P)
         self.strobe_k: list[np.ndarray] = []
         self.kept_k: list[np.ndarray] = []
         self.psi: list = []
@@ -258,13 +259,6 @@ class Collector:
             self.kept_k.append(values)
             self.psi.append(np.asarray(psi, dtype=float))
         self.n += len(psi)
-
-    @property
-    def strobe(self) -> dict[str, list]:
-        """Name -> list of the stroboscopic samples of each chunk (n, P); empty before the first chunk."""
-        if self.names_fed is None:
-            return {}
-        return {k: [c[:, j] for c in self.strobe_k] for j, k in enumerate(self.names_fed)}
 
     def poincare(self) -> dict[str, np.ndarray]:
         """Name -> stroboscopic samples (P, n_strobe)."""
@@ -442,7 +436,7 @@ def evaluate_batch(system, y0: np.ndarray, settings: PipelineSettings, collector
     st = integrate_points(system, y, settings, collector, progress=progress)
     P = system.size
     nan = np.full(P, np.nan)
-    if not collector.strobe:  # interrupted, or every point diverged, before any record
+    if collector.names_fed is None:  # interrupted, or every point diverged, before any record
         return PointsRun(collector, st, [MotionClass("unresolved", None, {"diverged": True}) for _ in range(P)], nan,
                          nan.copy(), np.zeros(P, bool), st.interrupted)
     poincare, stats = collector.poincare(), collector.stats()

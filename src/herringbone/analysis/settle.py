@@ -23,9 +23,10 @@ of three consecutive windows of W samples (W = n x twice the coefficients of the
 largest error of predicting the second window from the first and ``last`` of the third from the second,
 the motion has settled when ``last <= tol`` and either it no longer shrinks (``last >= prev``: the fit's
 own truncation, the floor) or, taking the remnant as decaying geometrically at r = last / prev per
-window, the error and all that is still to come, ``last / (1 - r)``, is within tol. tol is ``rtol`` times the attractor's size: the truncation floor of a
-low-order fit is about 1e-4 of the size for the paper's train, so this test takes an rtol near the
-motion classifier's own curve tolerance (1e-3), not the 1e-6 of the periodic test.
+window, the error and all that is still to come, ``last / (1 - r)``, is within tol. tol is ``rtol``
+times the attractor's size: the truncation floor of a low-order fit is about 1e-4 of the size for the
+paper's train, so this test takes an rtol near the motion classifier's own curve tolerance (1e-3), not
+the 1e-6 of the periodic test.
 
 The first n that passes is reported; it may be a multiple of the motion's period (a transient that spirals
 in may pass at n = 7 before n = 1 when its rotation per period is close to 2 pi / 7); the recorded points
@@ -39,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .multifrequency import combination_frequencies, predict_next_window
+from .multifrequency import predict_next_window, window_samples
 
 #: Total order of the modulation fit of :func:`settled_modulated`.
 MODULATED_ORDER = 2
@@ -95,10 +96,9 @@ def settled_period(history: np.ndarray, span: float, *, rtol: float, block: int,
 
 
 def modulated_window(nus: np.ndarray, n: int) -> int:
-    """Samples per window of :func:`settled_modulated` for period n: n times twice the coefficients of a
-    residue class's fit (1 + 2 m, m the combinations of the forcing frequencies up to :data:`MODULATED_ORDER`)."""
-    m = len(combination_frequencies(np.asarray(nus, dtype=float), MODULATED_ORDER))
-    return int(n) * 2 * (1 + 2 * m)
+    """Samples per window of :func:`settled_modulated` for period n: the fewest its fit at
+    :data:`MODULATED_ORDER` needs (:func:`~herringbone.analysis.multifrequency.window_samples`)."""
+    return window_samples(nus, n, order=MODULATED_ORDER)
 
 
 def settled_modulated(history: np.ndarray, span: float, nus: np.ndarray, *, rtol: float, max_period: int) -> int:
@@ -126,7 +126,8 @@ def settled_modulated(history: np.ndarray, span: float, nus: np.ndarray, *, rtol
         if k < 3 * w:
             break
         a, b, c = h[k - 3 * w:k - 2 * w], h[k - 2 * w:k - w], h[k - w:]
-        pa, pb = predict_next_window(a, nus, n, order=MODULATED_ORDER), predict_next_window(b, nus, n, order=MODULATED_ORDER)
+        pa = predict_next_window(a, nus, n, order=MODULATED_ORDER)
+        pb = predict_next_window(b, nus, n, order=MODULATED_ORDER)
         if pa is None or pb is None:
             continue
         prev, last = float(np.abs(b - pa).max()), float(np.abs(c - pb).max())

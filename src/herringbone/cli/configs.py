@@ -61,13 +61,8 @@ def config_check(path: ConfigArg, overrides: SetOpt = None):
 def _summary(spec) -> dict:
     """omega_n [rad/s], input shaft speed [rpm] and input torque [N m] of a built train."""
     sc = spec.scales
-    ref = spec.info["helices"][0] if spec.info.get("helices") else None
-    rpm = float("nan")
-    if ref is not None:
-        shaft = spec.topology.node_by_name[ref.driver].shaft
-        rpm = sc.omega_m / (ref.geometry.z1 * spec.info["shaft_speed"][shaft]) * 60.0 / (2.0 * math.pi)
-    elif "planetary" in spec.info:  # mesh frequency = Z_s |w_s - w_c| per unit input speed
-        rpm = sc.omega_m / spec.info["planetary"]["mesh_teeth_speed"] * 60.0 / (2.0 * math.pi)
+    meshed = spec.info.get("helices") or "planetary" in spec.info
+    rpm = sc.omega_m / spec.info["ref_teeth_speed"] * 60.0 / (2.0 * math.pi) if meshed else float("nan")
     return {"omega_n": sc.omega_n, "input_rpm": rpm, "input_torque": spec.info.get("input_torque", 0.0)}
 
 

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 from ..errors import RunTooLarge
 
-__all__ = ["RunSize", "Plan", "DEFAULT_RATES", "step_rate", "record_rate", "RunClock", "available_memory", "check_memory",
-           "format_bytes", "format_seconds", "simulation_size", "response_size", "bifurcation_size", "map_size"]
+__all__ = ["RunSize", "Plan", "DEFAULT_RATES", "step_rate", "record_rate", "RunClock", "available_memory",
+           "check_memory", "format_bytes", "format_seconds", "simulation_size", "response_size", "bifurcation_size", "map_size"]
 
 log = logging.getLogger(__name__)
 

@@ -505,7 +505,8 @@ def build_train(cfg: TrainConfig) -> DynamicsSpec:
     f_mean = gravity_vector(topo, cfg.gravity_m_s2)
     f_fluct = np.zeros(topo.n_dof)
     info = {"shaft_speed": speed, "shaft_sense": sense, "helices": helices, "ball_bearings": balls,
-            "roller_bearings": rollers, "meshes": meshes, "gear_inertia": gear_j}
+            "roller_bearings": rollers, "meshes": meshes, "gear_inertia": gear_j,
+            "ref_teeth_speed": ref_teeth_speed}  # omega_m per unit input speed (1 without a mesh)
     if cfg.load is not None:
         ld = cfg.load
         t_mean, t_fluct, t_out = torque_vectors(topo, ld.input_stations, ld.output_stations, t_in, speed,

@@ -447,37 +447,20 @@ class _March:
     load: np.ndarray | None  # acceleration_load, or None without the inertial load
 
     def run(self, y: np.ndarray, step: int, progress) -> dict:
-        """Integrate from state ``y`` (2 n, 1) at kernel step ``step`` to the profile's end; the records."""
+        """Integrate from state ``y`` (2 n, 1) at kernel step ``step`` to the profile's end; the records.
+
+        Ctrl-C ends the run after the chunk under way (a second one abandons that chunk); the records of the
+        chunks finished are kept, ``interrupted`` says so. KeyboardInterrupt if none was finished."""
         prof = self.profile
         m = self.samples * self.chunk  # records per chunk
         per_block = int(max(1, min(4096, 2**22 // (m * y.shape[0]))))  # a buffer of at most 32 MB
         recs = {k: [] for k in ("psi", "time", "rpm", "te", "force")}
-        diverged = np.full(1, -1, dtype=np.int64)
         t, t_end = float(prof.time[0]), float(prof.time[-1])
         interrupted = False
         with DeferredInterrupt() as sigint:
             while t < t_end and not interrupted:
                 buf = np.full((per_block * m, y.shape[0], 1), np.nan)
-                chunks = []  # (first step, start time, omega_m [rad/s], omega_e, rpm) of each chunk of the block
-                while t < t_end and len(chunks) < per_block:
-                    if sigint.requested:
-                        interrupted = True
-                        break
-                    c = self._chunk(t, step)
-                    y_before = y.copy()
-                    try:
-                        self.batch.at_speed(c[3], self._mean_load(t, c[2])).advance(
-                            y, step, self.chunk * self.spp, self.spp, buf, len(chunks) * m, self.spp // self.samples,
-                            diverged)
-                    except KeyboardInterrupt:  # a second Ctrl-C: the chunk under way is not finished
-                        y[:] = y_before
-                        interrupted = True
-                        break
-                    chunks.append(c)
-                    if diverged[0] >= 0:
-                        self._diverged(c, int(diverged[0]))
-                    step += self.chunk * self.spp
-                    t += 2.0 * math.pi * self.chunk / c[2]
+                chunks, step, t, interrupted = self._block(y, step, t, t_end, buf, per_block, sigint)
                 if chunks:
                     for k, v in self._records(chunks, buf[:len(chunks) * m, :, 0]).items():
                         recs[k].append(v)
@@ -493,6 +476,30 @@ class _March:
         data["interrupted"] = interrupted
         data["time_done"] = t - float(prof.time[0])
         return data
+
+    def _block(self, y, step: int, t: float, t_end: float, buf, per_block: int, sigint):
+        """Up to ``per_block`` chunks from time ``t`` into ``buf``: (chunks, step, t, interrupted); ``y`` advanced
+        in place over the chunks finished only."""
+        m = self.samples * self.chunk
+        diverged = np.full(1, -1, dtype=np.int64)
+        chunks = []  # (first step, start time, omega_m [rad/s], omega_e, rpm) of each chunk of the block
+        while t < t_end and len(chunks) < per_block:
+            if sigint.requested:
+                return chunks, step, t, True
+            c = self._chunk(t, step)
+            y_before = y.copy()
+            try:
+                self.batch.at_speed(c[3], self._mean_load(t, c[2])).advance(
+                    y, step, self.chunk * self.spp, self.spp, buf, len(chunks) * m, self.spp // self.samples, diverged)
+            except KeyboardInterrupt:  # a second Ctrl-C: the chunk under way is not finished
+                y[:] = y_before
+                return chunks, step, t, True
+            chunks.append(c)
+            if diverged[0] >= 0:
+                self._diverged(c, int(diverged[0]))
+            step += self.chunk * self.spp
+            t += 2.0 * math.pi * self.chunk / c[2]
+        return chunks, step, t, False
 
     def _chunk(self, t: float, step: int) -> tuple:
         """The chunk starting at time ``t``: its speed is the profile's at its middle (predictor-corrector)."""

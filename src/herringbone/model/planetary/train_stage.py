@@ -282,7 +282,7 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
                    for b in (ld.input_stations[0], ld.output_stations[0])}
     t_mean, t_fluct, t_out = torque_vectors(topo, ld.input_stations, ld.output_stations, t_in, balance,
                                             ld.fluctuation_ratio, ld.fluctuation == "balanced")
-    info = {"shaft_speed": speed, "shaft_sense": {b: 1.0 for b in speed}, "helices": [], "ball_bearings": [],
+    info = {"ref_teeth_speed": teeth_speed, "shaft_speed": speed, "shaft_sense": {b: 1.0 for b in speed}, "helices": [], "ball_bearings": [],
             "roller_bearings": [], "meshes": _mesh_records(p, meshes), "gear_inertia": {},
             "input_torque": float(t_in),
             "output_torque": t_out,
