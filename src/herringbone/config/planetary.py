@@ -291,6 +291,9 @@ class PlanetarySpec(PlanetaryStage):
                                    description="sinusoidal transmission error e of every mesh [um], at its mesh phase")
     bearing_damping_ratio: float | None = Field(
         None, ge=0.0, le=2.0, description="planet bearings c = 2 zeta sqrt(k_p m_p); omit for structural_damping_ratio")
+    carrier_frame_terms: bool = Field(
+        False, description="the carrier frame's gyroscopic and centripetal terms (Lin and Parker's Omega_c G q' and "
+                           "-Omega_c^2 K_Omega q) at the carrier's speed; false: the stationary-frame model")
     pin_errors_um: list[tuple[float, float]] | None = Field(
         None, description="per planet, (radial outward, tangential counter-clockwise) position error of its pin "
                           "on the carrier [um], each within [-1000, 1000]; omit for none")

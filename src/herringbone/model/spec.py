@@ -138,6 +138,13 @@ class DynamicsSpec:
         """The spec with every clearance (backlash, bearing clearance) multiplied by ``s``."""
         return replace(self, families={n: FAMILIES[n].with_clearance_scale(b, s) for n, b in self.families.items()})
 
+    def at_excitation(self, omega_e: float) -> "DynamicsSpec":
+        """The spec at the excitation frequency ``omega_e`` (omega_m / omega_n): ``omega`` and the static state of
+        every family whose statics depend on it (the family's ``at_excitation``: the carrier frame's speed)."""
+        fams = {n: (FAMILIES[n].at_excitation(b, omega_e) if hasattr(FAMILIES[n], "at_excitation") else b)
+                for n, b in self.families.items()}
+        return replace(self, families=fams, omega=float(omega_e))
+
     @property
     def has_clearance(self) -> bool:
         probe = self.with_clearance_scale(0.0)

@@ -17,7 +17,8 @@ _STYLE = {"mesh": ("tab:red", "-"), "shaft": ("0.4", ":"), "cage": ("tab:green",
 
 def plot_campbell(ds: xr.Dataset, crossings: list[dict], *, kinds=("mesh", "shaft", "ball_pass_outer"),
                   max_frequency: float | None = None, ax=None):
-    """Modes (horizontal, grey by mesh-energy share) and order lines against input speed [rpm], in Hz.
+    """Modes (horizontal, or curves when speed-dependent; grey by mesh-energy share) and order lines against input
+    speed [rpm], in Hz.
 
     Parameters
     ----------
@@ -35,12 +36,18 @@ def plot_campbell(ds: xr.Dataset, crossings: list[dict], *, kinds=("mesh", "shaf
     rpm = ds.rpm.values
     shown = ds.line_frequency.sel(line=[k in kinds for k in ds.kind.values])
     top = max_frequency or float(shown.max()) * 1.05
-    share = ds.mesh_energy.sum("helix").values if ds.sizes.get("helix") else np.zeros(ds.sizes["mode"])
+    share = ds.mesh_energy.sum("helix").values if ds.sizes.get("helix") else np.zeros(ds.mode_frequency.shape)
+    curves = ds.mode_frequency.ndim == 2  # speed-dependent modes (the carrier frame of a planetary stage)
     for m, f in enumerate(ds.mode_frequency.values):
-        if ds.rigid.values[m] or f > top:
+        sh = float(np.max(share[m]))
+        if ds.rigid.values[m] or np.min(f) > top:
             continue
-        ax.axhline(f, color=plt.cm.Greys(0.25 + 0.75 * min(share[m] / 0.5, 1.0)), lw=0.8 + 2 * share[m])
-        ax.text(rpm[-1], f, f" {m + 1}", va="center", fontsize=7)
+        color, lw = plt.cm.Greys(0.25 + 0.75 * min(sh / 0.5, 1.0)), 0.8 + 2 * sh
+        if curves:
+            ax.plot(rpm, f, color=color, lw=lw)
+        else:
+            ax.axhline(f, color=color, lw=lw)
+        ax.text(rpm[-1], f[-1] if curves else f, f" {m + 1}", va="center", fontsize=7)
     seen = set()
     for li, name in enumerate(ds.line.values):
         kind = str(ds.kind.values[li])
@@ -62,6 +69,7 @@ def plot_campbell(ds: xr.Dataset, crossings: list[dict], *, kinds=("mesh", "shaf
     ax.set_ylim(0, top)
     ax.set_xlabel("input shaft speed [rpm]")
     ax.set_ylabel("frequency [Hz]")
-    ax.set_title(f"Campbell diagram of '{ds.attrs.get('train', '')}' (modes: grey by mesh strain-energy share)")
+    how = "at each speed, carrier frame" if curves else "grey by mesh strain-energy share"
+    ax.set_title(f"Campbell diagram of '{ds.attrs.get('train', '')}' (modes: {how})")
     ax.legend(fontsize=7, loc="upper left")
     return ax.figure

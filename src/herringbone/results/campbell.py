@@ -2,8 +2,11 @@
 
 The natural frequencies are those of the train linearised at its static equilibrium
 (:func:`herringbone.systems.train_statics.modal_analysis`): mean mesh stiffness of every helix in
-contact, the tangent stiffness of every loaded bearing. The model has no speed-dependent stiffness
-(no gyroscopic or centrifugal terms), so they are horizontal lines in the diagram. The excitation
+contact, the tangent stiffness of every loaded bearing. A parallel-axis train has no speed-dependent
+stiffness (no gyroscopic or centrifugal terms), so they are horizontal lines in the diagram. A
+planetary stage with its carrier frame's terms (``carrier_frame_terms``) has speed-dependent modes:
+then ``mode_frequency`` is (mode, rpm), each speed's modes computed at that speed (mode k the k-th
+lowest), and a crossing is where a line meets a mode's curve (``attrs["speed_dependent"]`` = 1). The excitation
 lines are orders of the input shaft speed n [rpm], f = order n/60:
 
 * every mesh, harmonics k = 1..K: order k z_d s_d (z_d the driving gear's teeth, s_d its shaft's
@@ -29,7 +32,7 @@ import xarray as xr
 from ..config.run import as_run_config
 from ..errors import ConfigError
 from ..model.bearing_orders import RollingElementSet, bearing_orders
-from ..systems.train_statics import modal_analysis
+from ..systems.train_statics import gyroscopic_matrix, modal_analysis
 from .base import DatasetResult
 
 __all__ = ["CampbellResult", "campbell", "order_lines"]
@@ -90,6 +93,8 @@ class CampbellResult(DatasetResult):
             share of at least the result's ``critical_share``).
         """
         ds = self.dataset
+        if ds.attrs.get("speed_dependent", 0):
+            return self._crossings_over_speed()
         lo, hi = float(ds.rpm.min()), float(ds.rpm.max())
         share = ds.mesh_energy.sum("helix").values if ds.sizes.get("helix") else np.zeros(ds.sizes["mode"])
         out = []
@@ -106,6 +111,31 @@ class CampbellResult(DatasetResult):
                     out.append({"line": str(name), "kind": kind, "order": order, "mode": m + 1,
                                 "frequency_hz": float(f), "rpm": n_c, "mesh_energy": float(share[m]),
                                 "critical": kind == "mesh" and share[m] >= ds.attrs["critical_share"]})
+        return sorted(out, key=lambda r: r["rpm"])
+
+    def _crossings_over_speed(self) -> list[dict]:
+        """Crossings of the lines with speed-dependent modes: where f_mode(n) - order n / 60 changes sign on the
+        speed grid, the root of its linear interpolation (exact for lines against constant modes)."""
+        ds = self.dataset
+        rpm = ds.rpm.values
+        freq = ds.mode_frequency.values
+        share = ds.mesh_energy.sum("helix").values if ds.sizes.get("helix") else np.zeros_like(freq)
+        out = []
+        for li, name in enumerate(ds.line.values):
+            order, kind = float(ds.order.values[li]), str(ds.kind.values[li])
+            if order <= 0.0:
+                continue
+            for m in range(freq.shape[0]):
+                if bool(ds.rigid.values[m]):
+                    continue
+                d = freq[m] - order * rpm / 60.0
+                for i in np.flatnonzero((d[:-1] == 0.0) | (d[:-1] * d[1:] < 0.0)):
+                    t = d[i] / (d[i] - d[i + 1]) if d[i] != 0.0 else 0.0
+                    n_c = rpm[i] + t * (rpm[i + 1] - rpm[i])
+                    e = share[m, i] + t * (share[m, i + 1] - share[m, i])
+                    out.append({"line": str(name), "kind": kind, "order": order, "mode": m + 1,
+                                "frequency_hz": order * n_c / 60.0, "rpm": float(n_c), "mesh_energy": float(e),
+                                "critical": kind == "mesh" and e >= ds.attrs["critical_share"]})
         return sorted(out, key=lambda r: r["rpm"])
 
     def plot_campbell(self, **kwargs):
@@ -150,13 +180,18 @@ def campbell(config, rpm: tuple[float, float], *, mesh_harmonics: int = 3, point
         raise ConfigError(problems, "Campbell diagram")
     run = as_run_config(config)
     spec = run.spec()
-    modes = modal_analysis(spec)
     lines = order_lines(run, spec, mesh_harmonics)
     speeds = np.linspace(a, b, points)
     orders = np.array([o for _, _, o in lines])
+    if gyroscopic_matrix(spec) is None:
+        modes = modal_analysis(spec)
+        freq, share, dims = modes.frequency_hz, modes.mesh_energy_share, ("mode",)
+    else:
+        modes, freq, share = _modes_over_speed(spec, speeds)
+        dims = ("mode", "rpm")
     ds = xr.Dataset(
-        {"mode_frequency": (("mode",), modes.frequency_hz, {"units": "Hz", "long_name": "natural frequency"}),
-         "mesh_energy": (("mode", "helix"), modes.mesh_energy_share,
+        {"mode_frequency": (dims, freq, {"units": "Hz", "long_name": "natural frequency"}),
+         "mesh_energy": (("mode", "helix", *dims[1:]), share,
                          {"units": "1", "long_name": "share of the mode's strain energy in each helix"}),
          "rigid": (("mode",), modes.rigid.astype(np.int8), {"long_name": "rigid-body mode (1)"}),
          "order": (("line",), orders, {"units": "1", "long_name": "order per input shaft revolution"}),
@@ -165,6 +200,29 @@ def campbell(config, rpm: tuple[float, float], *, mesh_harmonics: int = 3, point
         coords={"mode": np.arange(1, len(modes.omega) + 1), "helix": list(modes.helix_names),
                 "line": [n for n, _, _ in lines], "kind": ("line", [k for _, k, _ in lines]),
                 "rpm": ("rpm", speeds, {"units": "rpm", "long_name": "input shaft speed"})},
-        attrs={"train": spec.name, "critical_share": float(critical_share), "equilibrium": modes.equilibrium.message},
+        attrs={"train": spec.name, "critical_share": float(critical_share), "equilibrium": modes.equilibrium.message,
+               "speed_dependent": int(len(dims) == 2)},
     )
     return CampbellResult(ds)
+
+
+def _modes_over_speed(spec, speeds: np.ndarray):
+    """Modes at every input speed [rpm] of a spec with speed-dependent terms (the carrier frame's gyroscopic and
+    centripetal terms): the spec at each speed's excitation frequency, its static equilibrium (started from the
+    previous speed's) and gyroscopic modes. Returns the first speed's modes, frequencies (mode, rpm) [Hz] and mesh
+    energy shares (mode, helix, rpm); mode k is the k-th lowest frequency at each speed."""
+    from ..systems.train_statics import static_equilibrium
+
+    per_rpm = spec.info["ref_teeth_speed"] * 2.0 * math.pi / 60.0 / spec.scales.omega_n
+    out, q = [], None
+    for n in speeds:
+        s = spec.at_excitation(per_rpm * float(n))
+        eq = static_equilibrium(s, q0=q)
+        if not eq.success:
+            raise ConfigError([f"no static equilibrium at {n:g} rpm with the carrier frame's terms ({eq.message}): "
+                               "the centripetal softening m Omega_c^2 may exceed a member's support stiffness; "
+                               "lower the last speed of the range"], "Campbell diagram")
+        q = eq.q
+        out.append(modal_analysis(s, eq))
+    return (out[0], np.stack([m.frequency_hz for m in out], axis=-1),
+            np.stack([m.mesh_energy_share for m in out], axis=-1))

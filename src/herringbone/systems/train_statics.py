@@ -22,9 +22,10 @@ import numpy as np
 import scipy.linalg
 
 from ..model.elements import FAMILIES, helical_mesh
+from ..model.gyroscopic import gyroscopic_modes
 from ..model.spec import DynamicsSpec
 
-__all__ = ["TrainEquilibrium", "TrainModes", "static_equilibrium", "modal_analysis"]
+__all__ = ["TrainEquilibrium", "TrainModes", "static_equilibrium", "modal_analysis", "gyroscopic_matrix"]
 
 _ROLLING = ("ball_bearing", "roller_bearing")
 
@@ -172,7 +173,7 @@ class TrainModes:
         omega/omega_n, ascending.
     frequency_hz : ndarray (n,)
     shapes : ndarray (n_dof, n)
-        Mass-normalised (dimensionless coordinates).
+        Mass-normalised (dimensionless coordinates); complex (``phi^H M phi = 1``) with gyroscopic terms.
     mesh_energy_share : ndarray (n, n_helices)
         Fraction of each mode's strain energy in each helix.
     helix_names : tuple of str
@@ -204,25 +205,40 @@ class TrainModes:
                 for k in range(len(self.omega))]
 
 
+def gyroscopic_matrix(spec: DynamicsSpec) -> np.ndarray | None:
+    """The sum of the families' velocity couplings that do no work (``gyroscopic_matrix`` of a family, e.g. the
+    carrier frame's Omega_c G) at the spec's speed, (n, n) dimensionless; None when no family has one."""
+    mats = [FAMILIES[name].gyroscopic_matrix(blk, spec.n_dof) for name, blk in spec.families.items()
+            if hasattr(FAMILIES[name], "gyroscopic_matrix")]
+    return sum(mats) if mats else None
+
+
 def modal_analysis(spec: DynamicsSpec, equilibrium: TrainEquilibrium | None = None) -> TrainModes:
     """Natural frequencies, mode shapes and mesh energy shares at the static equilibrium.
 
     Linearisation: mean stiffness of each helix in contact, the tangent of every loaded rolling
-    element, the linear elements; no damping.
+    element, the linear elements (and the carrier frame's centripetal softening); no damping. With a
+    gyroscopic coupling (:func:`gyroscopic_matrix`, a planetary stage's carrier frame terms) the
+    eigenproblem is the gyroscopic one (:func:`herringbone.model.gyroscopic.gyroscopic_modes`): complex
+    shapes with ``phi^H M phi = 1``, energies from their moduli.
     """
     eq = equilibrium if equilibrium is not None else static_equilibrium(spec)
     K = spec.static_tangent(eq.q)
     K = 0.5 * (K + K.T)
-    lam, vec = scipy.linalg.eigh(K, spec.M)
-    omega = np.sqrt(np.clip(lam, 0.0, None))
-    strain = np.einsum("ik,ij,jk->k", vec, K, vec)
+    G = gyroscopic_matrix(spec)
+    if G is None:
+        lam, vec = scipy.linalg.eigh(K, spec.M)
+        omega = np.sqrt(np.clip(lam, 0.0, None))
+    else:
+        omega, vec = gyroscopic_modes(spec.M, K, G)
+    strain = np.real(np.einsum("ik,ij,jk->k", vec.conj(), K, vec))
     blk = spec.families.get(helical_mesh.FAMILY)
     names = blk.names if blk is not None else ()
     mesh = np.zeros((len(omega), len(names)))
     if blk is not None:
         contact = helical_mesh.in_contact(blk, eq.q)
         for e in np.flatnonzero(contact):
-            mesh[:, e] = blk.per_point["kap0"][e] * (blk.per_point["g"][e] @ vec[blk.dof[e]]) ** 2
+            mesh[:, e] = blk.per_point["kap0"][e] * np.abs(blk.per_point["g"][e] @ vec[blk.dof[e]]) ** 2
     share = np.divide(mesh, strain[:, None], out=np.zeros_like(mesh), where=strain[:, None] > 1e-14)
     return TrainModes(omega=omega, frequency_hz=omega * spec.scales.omega_n / (2 * np.pi), shapes=vec,
                       mesh_energy_share=share, helix_names=tuple(names), rigid=omega < 1e-6, equilibrium=eq,

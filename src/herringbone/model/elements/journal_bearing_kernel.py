@@ -15,6 +15,7 @@ from numba import njit
 from ...kernels.kernel_util import FASTMATH, cols
 from .base import FamilyBlock
 from .packing import same, stack
+from .steady_kernel import fill, levels, n_rates, rates  # noqa: F401  (no time-dependent terms)
 
 __all__ = ["FIELDS", "pack", "block_local", "n_rates", "rates", "levels", "fill", "accumulate"]
 
@@ -39,26 +40,6 @@ def block_local(p0, nb, jb, glob):
         for p in range(nb):
             speed[b, p] = ratio[b] * omega[p0 + p]
     return (jb[0], cols(jb[1], p0, nb), cols(jb[2], p0, nb), speed)
-
-
-@njit(cache=True)
-def n_rates(jb):
-    return 0
-
-
-@njit(cache=True)
-def rates(jb, w, o, r0):
-    return
-
-
-@njit(cache=True)
-def levels(nlev, nb, jb):
-    return (np.empty((nlev, 0)),)
-
-
-@njit(inline="always", cache=True, fastmath=FASTMATH)
-def fill(nb, lv, cc, cs, r0, jb, lev):
-    return
 
 
 @njit(inline="always", cache=True, fastmath=FASTMATH)

@@ -168,5 +168,23 @@ def gyroscopic_matrix(stage: PlanetaryStage) -> np.ndarray:
 
 
 def centripetal_matrix(stage: PlanetaryStage) -> np.ndarray:
-    """``K_Omega`` (n_dof, n_dof) [kg]; the stiffness term is ``-Omega_c^2 K_Omega q``."""
-    return _per_body(stage, lambda m: np.diag([m, m, 0.0]))
+    """``K_Omega`` (n_dof, n_dof) [kg]; the stiffness term is ``-Omega_c^2 K_Omega q``.
+
+    The Hessian of ``1/2 sum_j m_j (x_j^2 + y_j^2) + 1/2 sum_n m_p (zeta_n^2 + (eta_n - u_c)^2)``: every
+    central member's translation, and each planet's displacement from where the carrier's rotation u_c
+    carries it. Lin and Parker's diag(m, m, 0) per body puts m_p on eta_n alone; that drops the
+    geometric stiffness of the planet bearings' preload m_p Omega_c^2 r_c (the constant centripetal force,
+    which the linear model leaves out), which turns with the carrier: a rigid rotation of carrier and
+    planets is then no longer a steady state of the turning frame (a spurious torque m_p Omega_c^2 r_c^2
+    theta_c per planet, an unstable rigid mode of a stage free to turn). With the preload's term the
+    rigid rotation is exact (docs/planetary.md, "The carrier frame").
+    """
+    out = _per_body(stage, lambda m: np.diag([m, m, 0.0]))
+    uc = central_index("carrier") + 2
+    m = stage.planets.mass_kg
+    for n in range(stage.n_planets):
+        eta = planet_index(n) + 1
+        out[uc, uc] += m
+        out[eta, uc] -= m
+        out[uc, eta] -= m
+    return out

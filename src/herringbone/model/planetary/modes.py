@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
+from ..gyroscopic import gyroscopic_modes
 from .matrices import (central_index, centripetal_matrix, dof_names, free_dofs, gyroscopic_matrix,
                        mass_matrix, planet_index, stiffness_matrix)
 from .stage import CENTRAL, PlanetaryStage
@@ -135,24 +136,6 @@ def _stationary(m, k):
     return np.sqrt(w2), phi
 
 
-def _rotating(m, k, g, omega):
-    n = m.shape[0]
-    minv = np.linalg.inv(m)
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -omega * minv @ g]])
-    lam, z = np.linalg.eig(a)
-    order = np.argsort(-lam.imag)[:n]         # one of each conjugate pair; rigid modes at 0
-    lam, phi = lam[order], z[:n, order]
-    w = np.abs(lam.imag)
-    for i in range(n):
-        norm = np.sqrt(np.real(np.conj(phi[:, i]) @ m @ phi[:, i]))
-        if norm > 0:
-            phi[:, i] /= norm
-        j = np.argmax(np.abs(phi[:, i]))
-        phi[:, i] *= np.exp(-1j * np.angle(phi[j, i]))   # largest entry real
-    s = np.argsort(w)
-    return w[s], phi[:, s]
-
-
 def natural_modes(stage: PlanetaryStage, carrier_speed_rad_s: float = 0.0,
                   rel_tol: float = 1e-6) -> PlanetaryModes:
     """Natural frequencies and modes, classified.
@@ -177,7 +160,7 @@ def natural_modes(stage: PlanetaryStage, carrier_speed_rad_s: float = 0.0,
     else:
         om = float(carrier_speed_rad_s)
         k_eff = k - om ** 2 * centripetal_matrix(stage)[np.ix_(free, free)]
-        w, phi_r = _rotating(m, k_eff, gyroscopic_matrix(stage)[np.ix_(free, free)], om)
+        w, phi_r = gyroscopic_modes(m, k_eff, om * gyroscopic_matrix(stage)[np.ix_(free, free)])
     phi = np.zeros((len(free), len(w)), dtype=phi_r.dtype)
     phi[free] = phi_r
     f = w / (2.0 * np.pi)

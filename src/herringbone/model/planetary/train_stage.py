@@ -36,7 +36,7 @@ import numpy as np
 from ...config.planetary import CENTRAL, PlanetarySpec
 from ...config.train import TrainConfig
 from ...errors import ConfigError
-from ..elements import helical_mesh, planet_bearing
+from ..elements import carrier_frame, helical_mesh, planet_bearing
 from ..elements.linear import LinearElement, linear_table
 from ..elements.loads import gravity_vector, torque_vectors
 from ..elements.planet_bearing import LineElement
@@ -223,6 +223,22 @@ def _rigid_rotation(spec_k: np.ndarray) -> np.ndarray:
     return null[:, :1]
 
 
+def _frame_bodies(p: PlanetarySpec, topo: Topology) -> list[tuple]:
+    """The carrier frame's bodies (:func:`herringbone.model.elements.carrier_frame.build`): every body with both
+    translations; a planet's d also moves with the carrier's rotation, (sin psi_n, -cos psi_n) u_c."""
+    car = p.central_members["carrier"]
+    it = topo.index(car, "theta") if topo.has(car, "theta") else -1
+    angle = dict(zip(p.planet_names, p.angles_rad))
+    out = []
+    for nd in topo.nodes:
+        if topo.has(nd.name, "x") and topo.has(nd.name, "y"):
+            psi = angle.get(nd.name)
+            a = (0.0, 0.0) if psi is None or it < 0 else (math.sin(psi), -math.cos(psi))
+            out.append((nd.name, topo.index(nd.name, "x"), topo.index(nd.name, "y"), it if psi is not None else -1,
+                        *a, float(nd.mass)))
+    return out
+
+
 def _input_torque(cfg: TrainConfig, p: PlanetarySpec, member_in: str, k_ref: float, L: float) -> float:
     ld = cfg.load
     if ld.input_torque_Nm is not None:
@@ -276,6 +292,9 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
         for b in families.values())
     _check_translations(p, topo, k_total)
     phi = _rigid_rotation(k_total)
+    if p.carrier_frame_terms:
+        families[carrier_frame.FAMILY] = carrier_frame.build(
+            _frame_bodies(p, topo), speed_m["carrier"] / teeth_speed, omega_m / omega_n, m_e)
     balance = speed
     if phi.shape[1]:  # balance the torques on the model's own free rotation (phi . f = 0)
         balance = {b: float(phi[topo.index(b, "theta"), 0] * S[topo.index(b, "theta")])
