@@ -145,3 +145,18 @@ def test_loopback_only_and_foreign_origin_refused():
         server.stop()
         t.join(30)
     assert not t.is_alive()
+
+
+def test_planetary_sliders_set_the_stage():
+    """A planetary preset gets the main sliders on its stage's fields (mesh damping, backlash, TE of every mesh),
+    each over half to twice the preset's value, and a slider's value reaches the stage's record."""
+    from herringbone.explore.sources import open_source
+
+    src = open_source("planetary-spur")
+    controls = {c.name: c for c in controls_for(src)}
+    assert set(controls) == {"speed", "torque", "mesh_damping", "backlash", "te_amplitude"}
+    assert controls["backlash"].paths == ("planetary.*.half_backlash_um",)
+    assert (controls["backlash"].lo, controls["backlash"].hi) == (2.5, 10.0)  # the preset's 5 um halved, doubled
+    run = config_at(src, list(controls.values()), {"backlash": 7.5, "mesh_damping": 0.05})
+    st = run.train.planetary[0]
+    assert (st.half_backlash_um, st.mesh_damping_ratio) == (7.5, 0.05)

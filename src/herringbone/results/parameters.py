@@ -18,6 +18,10 @@ bearing_damping    bearings.A/B.damping_ratio         ball_bearings.*.damping_ra
 te_amplitude       mesh.te_amplitude_um               meshes.*.te_amplitude_um
 =================  =================================  ==============================================
 
+On a planetary stage (``[[planetary]]``) mesh_damping, backlash and te_amplitude set the stage's
+``planetary.*.mesh_damping_ratio``, ``half_backlash_um`` and ``te_amplitude_um`` (every sun-planet and
+ring-planet mesh), bearing_damping its planet bearings' ``bearing_damping_ratio``.
+
 Any other dotted path of the configuration works too (for a train, an element's name or ``*``
 for every element of a table: ``meshes.stage1.damping_ratio``, ``ball_bearings.*.clearance_um``).
 """
@@ -65,14 +69,18 @@ TRAIN_PARAMETERS = {
     "frequency": STUDY_PARAMETERS["frequency"],
     "torque": STUDY_PARAMETERS["torque"],
     "mean_load": STUDY_PARAMETERS["mean_load"],
-    "mesh_damping": StudyParameter("mesh_damping", ("meshes.*.damping_ratio",), "mesh damping ratio xi_m", "1"),
-    "backlash": StudyParameter("backlash", ("meshes.*.half_backlash_um",), "half backlash b_m", "um"),
+    "mesh_damping": StudyParameter("mesh_damping", ("meshes.*.damping_ratio", "planetary.*.mesh_damping_ratio"),
+                                   "mesh damping ratio xi_m", "1"),
+    "backlash": StudyParameter("backlash", ("meshes.*.half_backlash_um", "planetary.*.half_backlash_um"),
+                               "half backlash b_m", "um"),
     "mesh_stiffness": StudyParameter("mesh_stiffness", ("meshes.*.stiffness_scale",),
                                      "mean mesh stiffness / reference", "1"),
     "bearing_damping": StudyParameter("bearing_damping", ("ball_bearings.*.damping_ratio",
-                                                          "roller_bearings.*.damping_ratio"),
+                                                          "roller_bearings.*.damping_ratio",
+                                                          "planetary.*.bearing_damping_ratio"),
                                       "bearing damping ratio xi_b", "1"),
-    "te_amplitude": StudyParameter("te_amplitude", ("meshes.*.te_amplitude_um",), "TE amplitude e", "um"),
+    "te_amplitude": StudyParameter("te_amplitude", ("meshes.*.te_amplitude_um", "planetary.*.te_amplitude_um"),
+                                   "TE amplitude e", "um"),
 }
 
 
