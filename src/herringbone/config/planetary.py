@@ -17,15 +17,17 @@ planets at the same angle) are checked here too and name the elements concerned.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from ..errors import ConfigError
+from .rolling_bearing import BallBearingFields, RollerBearingFields
 from .validation import validation_messages
 
-__all__ = ["Support", "CentralMember", "PlanetSet", "StageMeshes", "ToothNumbers", "PlanetaryStage",
+__all__ = ["Support", "CentralMember", "PlanetSet", "PlanetBallBearing", "PlanetRollerBearing", "TrainPlanetSet",
+           "StageMeshes", "ToothNumbers", "PlanetaryStage",
            "parse_stage", "PlanetarySpec", "CENTRAL", "FREE", "GROUNDED"]
 
 #: The central members in the order of the DOF table (Lin and Parker's order).
@@ -145,6 +147,64 @@ class PlanetSet(_Spec):
     @property
     def equivalent_mass_kg(self) -> float:
         return self.inertia_kg_m2 / self.base_radius_m ** 2
+
+
+_PLANET_DAMPING = "c = 2 xi m_planet omega_n on the planet's velocity relative to its pin (omega_n the train's)"
+
+
+class PlanetBallBearing(BallBearingFields):
+    """A planet bearing that is a ball bearing: the fields of a train's ``[[ball_bearings]]`` (ranges and
+    defaults of :class:`~herringbone.config.rolling_bearing.BallBearingFields`) with ``kind = "ball"``; its
+    pin is the inner ring, fixed in the carrier, the planet the outer ring."""
+
+    kind: Literal["ball"]
+    damping_ratio: float = Field(0.0, ge=0.0, le=5.0, description=_PLANET_DAMPING)
+
+    @property
+    def element_diameter_mm(self) -> float:
+        return self.ball_diameter_mm
+
+
+class PlanetRollerBearing(RollerBearingFields):
+    """A planet bearing that is a cylindrical roller bearing: the fields of a train's ``[[roller_bearings]]``
+    with ``kind = "roller"`` (pin the inner ring, planet the outer ring)."""
+
+    kind: Literal["roller"]
+    damping_ratio: float = Field(0.0, ge=0.0, le=5.0, description=_PLANET_DAMPING)
+
+    @property
+    def element_diameter_mm(self) -> float:
+        return self.roller_diameter_mm
+
+
+class TrainPlanetSet(PlanetSet):
+    """The planets of a train's stage: those of :class:`PlanetSet`, their bearings either linear springs
+    (``bearing_N_per_m``, the default kind) or rolling-element bearings (``bearing``, a table with
+    ``kind = "ball"`` or ``"roller"``; the family :mod:`herringbone.model.elements.planet_rolling`), not both.
+    With ``bearing`` the stage has no linear planet bearing stiffness: Lin and Parker's linear model
+    (:mod:`herringbone.model.planetary`: ``natural_modes``, ``static_load_sharing``) needs ``bearing_N_per_m``;
+    the train's modes are those of its tangent at the static equilibrium."""
+
+    bearing_N_per_m: float | None = Field(None, gt=0.0, le=1.0e13,
+                                          description="isotropic linear planet bearing stiffness [N/m]; or give bearing")
+    bearing: Annotated[PlanetBallBearing | PlanetRollerBearing, Field(discriminator="kind")] | None = Field(
+        None, description="a rolling-element planet bearing { kind = 'ball' | 'roller', ... }; or give bearing_N_per_m")
+
+    @model_validator(mode="after")
+    def _one_bearing(self):
+        if (self.bearing_N_per_m is None) == (self.bearing is None):
+            raise ValueError("planets: give exactly one of bearing_N_per_m (linear springs) and bearing (a ball or "
+                             f"roller bearing table); got bearing_N_per_m = {self.bearing_N_per_m} and bearing = "
+                             f"{'a table' if self.bearing is not None else None}")
+        b = self.bearing
+        if b is not None:
+            outer = b.pitch_diameter_mm + b.element_diameter_mm
+            if outer >= 2e3 * self.base_radius_m:
+                raise ValueError(
+                    f"planets.bearing: pitch_diameter_mm + {b.kind}_diameter_mm = {b.pitch_diameter_mm} + "
+                    f"{b.element_diameter_mm} = {outer:.6g} mm must be below the planet's base diameter "
+                    f"2 base_radius_m = {2e3 * self.base_radius_m:.6g} mm (the bearing sits inside the planet)")
+        return self
 
 
 class StageMeshes(_Spec):
@@ -271,6 +331,7 @@ class PlanetarySpec(PlanetaryStage):
 
     name: str = Field(description="unique name; the members are <name>.sun, <name>.ring, <name>.carrier, <name>.p1..")
     teeth: ToothNumbers
+    planets: TrainPlanetSet
     kind: Literal["spur", "herringbone"] = Field(
         "spur", description="spur: the planar model (x, y, theta); herringbone: two helices of opposite hand per "
                             "mesh and an axial DOF z on every body")
@@ -320,6 +381,9 @@ class PlanetarySpec(PlanetaryStage):
                 problems.append(
                     f"stiffness_variation = {self.stiffness_variation} with {which}_contact_ratio = {eps} gives a "
                     f"non-positive single-contact stiffness: stiffness_variation * (eps - floor(eps)) must be < 1")
+        if self.planets.bearing is not None and self.bearing_damping_ratio is not None:
+            problems.append(f"bearing_damping_ratio = {self.bearing_damping_ratio} is for linear planet bearings "
+                            "(planets.bearing_N_per_m); give the rolling planet bearing's planets.bearing.damping_ratio")
         if self.pin_errors_um is not None:
             if len(self.pin_errors_um) != self.n_planets:
                 problems.append(f"pin_errors_um has {len(self.pin_errors_um)} entries: give (radial, tangential) "

@@ -376,10 +376,10 @@ def _check_restrained(spec: DynamicsSpec) -> DynamicsSpec:
     n = spec.n_dof
     Kc = spec.linear._assemble((np.asarray(spec.linear.k) != 0.0).astype(float), n)
     for name, blk in spec.families.items():
-        if name in (helical_mesh.FAMILY, "planet_bearing"):  # line elements: G^T G
+        if name in (helical_mesh.FAMILY, "planet_bearing", "planet_rolling_bearing"):  # G q elements: G^T G
             for e in range(len(blk)):
-                d, g = blk.dof[e], blk.per_point["g"][e]
-                Kc[np.ix_(d, d)] += np.outer(g, g)
+                d, g = blk.dof[e], np.atleast_2d(blk.per_point["g"][e])  # one row, or a rolling planet bearing's two
+                Kc[np.ix_(d, d)] += g.T @ g
         else:  # a bearing (loaded, or any radial law) stiffens x and y
             for e in range(len(blk)):
                 for i in blk.dof[e]:

@@ -6,7 +6,7 @@ so a new family is registered here and nowhere else.
 
 from __future__ import annotations
 
-from . import ball_bearing, helical_mesh, journal_bearing, planet_bearing, roller_bearing
+from . import ball_bearing, helical_mesh, journal_bearing, planet_bearing, planet_rolling, roller_bearing
 
 __all__ = ["FAMILIES"]
 
@@ -17,4 +17,5 @@ FAMILIES = {
     roller_bearing.FAMILY: roller_bearing,
     journal_bearing.FAMILY: journal_bearing,
     planet_bearing.FAMILY: planet_bearing,
+    planet_rolling.FAMILY: planet_rolling,
 }

@@ -36,7 +36,7 @@ import numpy as np
 from ...config.planetary import CENTRAL, PlanetarySpec
 from ...config.train import TrainConfig
 from ...errors import ConfigError
-from ..elements import helical_mesh, planet_bearing
+from ..elements import helical_mesh, planet_bearing, planet_rolling
 from ..elements.linear import LinearElement, linear_table
 from ..elements.loads import gravity_vector, torque_vectors
 from ..elements.planet_bearing import LineElement
@@ -114,7 +114,8 @@ def stagger_phase(p: PlanetarySpec) -> float:
 
 def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: float) -> list[LineElement]:
     """The sun-planet and ring-planet meshes (one element per helix) and the planet bearings (radial,
-    tangential) of every planet, SI.
+    tangential) of every planet, SI; no planet bearings when they are rolling bearings (``planets.bearing``,
+    :func:`herringbone.model.elements.planet_rolling.stage_bearings`).
 
     A helix of a herringbone mesh acts along its normal line: cos(beta_b) times the transverse deflection of
     Lin and Parker (the :mod:`~herringbone.model.elements.planet_bearing` rows) plus a sin(beta_b) (z_sun - z_n)
@@ -130,8 +131,6 @@ def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: fl
     sun, ring, car = (p.central_members[m] for m in ("sun", "ring", "carrier"))
     r = {m: p.member(m).base_radius_m for m in CENTRAL}
     rp, mp = p.planets.base_radius_m, p.planets.equivalent_mass_kg
-    zeta_b = structural_damping_ratio if p.bearing_damping_ratio is None else p.bearing_damping_ratio
-    c_b = 2.0 * zeta_b * math.sqrt(p.planets.bearing_N_per_m * min(p.planets.mass_kg, p.carrier.mass_kg))
     out = []
 
     def terms(*items):
@@ -161,6 +160,10 @@ def line_elements(p: PlanetarySpec, topo: Topology, structural_damping_ratio: fl
                     damping=2.0 * p.mesh_damping_ratio * math.sqrt(wave.mean * me),
                     half_backlash=p.half_backlash_um * 1e-6, te_amplitude=p.te_amplitude_um * 1e-6,
                     te_phase=-2.0 * math.pi * gam))
+        if p.planets.bearing is not None:  # rolling planet bearings: the planet_rolling family, not line elements
+            continue
+        zeta_b = structural_damping_ratio if p.bearing_damping_ratio is None else p.bearing_damping_ratio
+        c_b = 2.0 * zeta_b * math.sqrt(p.planets.bearing_N_per_m * min(p.planets.mass_kg, p.carrier.mass_kg))
         s, c = math.sin(psi), math.cos(psi)
         err = (0.0, 0.0) if p.pin_errors_um is None else p.pin_errors_um[k]
         for kind, items, e in (("bearing_radial", ((pl, "x", c), (pl, "y", s), (car, "x", -c), (car, "y", -s)), err[0]),
@@ -263,17 +266,22 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     elements = line_elements(p, topo, cfg.structural_damping_ratio)
     meshes = [e for e in elements if e.kind in ("sun_planet", "ring_planet")]
     bearings = [e for e in elements if e not in meshes]
-    families = {helical_mesh.FAMILY: planet_bearing.build(meshes, topo, k_ref, c_ref, L, family=helical_mesh.FAMILY),
-                planet_bearing.FAMILY: planet_bearing.build(bearings, topo, k_ref, c_ref, L)}
+    families = {helical_mesh.FAMILY: planet_bearing.build(meshes, topo, k_ref, c_ref, L, family=helical_mesh.FAMILY)}
+    if bearings:
+        families[planet_bearing.FAMILY] = planet_bearing.build(bearings, topo, k_ref, c_ref, L)
+    else:
+        families[planet_rolling.FAMILY] = planet_rolling.build(planet_rolling.stage_bearings(cfg, p, topo, speed_m, omega_n),
+                                                               topo, k_ref, c_ref, L)
     linear = linear_table(_linear_elements(cfg, topo, omega_n) + _supports(p, topo, cfg.structural_damping_ratio),
                           topo.scale, k_ref, c_ref)
     S = topo.scale
     t_in = _input_torque(cfg, p, m_in, k_ref, L)
     ld = cfg.load
     n = topo.n_dof
-    k_total = linear.stiffness_matrix(n) + sum(
-        helical_mesh.static_tangent(helical_mesh.with_clearance_scale(b, 0.0), np.zeros(n), n)
-        for b in families.values())
+    k_total = linear.stiffness_matrix(n) + sum(  # a Hertz contact has no stiffness at rest: its structure
+        planet_rolling.structural_stiffness(b, n) if f == planet_rolling.FAMILY
+        else helical_mesh.static_tangent(helical_mesh.with_clearance_scale(b, 0.0), np.zeros(n), n)
+        for f, b in families.items())
     _check_translations(p, topo, k_total)
     phi = _rigid_rotation(k_total)
     balance = speed
@@ -356,8 +364,9 @@ class StageLoads:
     sharing_factor : ndarray (N,)
         N F_sn / sum_m F_sm, the load-sharing factor of each planet at the sun.
     bearing_N : ndarray (N, 2)
-        Planet bearing spring force, radial (outward) and tangential (counter-clockwise) [N]: k_p times the
-        planet's displacement from its pin (the pin pushes the planet with minus this).
+        Planet bearing force, radial (outward) and tangential (counter-clockwise) [N]: k_p times the
+        planet's displacement from its pin, or the rolling law's force of a rolling planet bearing (the pin
+        pushes the planet with minus this).
     """
 
     sun_mesh_N: np.ndarray
@@ -372,9 +381,7 @@ def stage_loads(spec: DynamicsSpec, q: np.ndarray) -> StageLoads:
 
     p_name = spec.info["planetary"]["stage"]
     mesh = spec.families[helical_mesh.FAMILY]
-    brg = spec.families[pb.FAMILY]
     fm = helical_mesh.observe(mesh, q)["mesh_force"] * spec.scales.force
-    fb = pb.observe(brg, q)["force"] * spec.scales.force
     local = [n[len(p_name) + 1:].split(".")[0] for n in mesh.names]  # "sun-p1" of "<stage>.sun-p1[.h]"
     planets = sorted({n.split("-")[1] for n in local}, key=lambda t: int(t[1:]))
 
@@ -383,6 +390,13 @@ def stage_loads(spec: DynamicsSpec, q: np.ndarray) -> StageLoads:
 
     sun = np.array([total("sun", t) for t in planets])
     ring = np.array([total("ring", t) for t in planets])
-    bearing = np.array([[fb[brg.names.index(f"{p_name}.carrier-{t}.{d}")] for d in ("radial", "tangential")]
-                        for t in planets])
+    if pb.FAMILY in spec.families:
+        brg = spec.families[pb.FAMILY]
+        fb = pb.observe(brg, q)["force"] * spec.scales.force
+        bearing = np.array([[fb[brg.names.index(f"{p_name}.carrier-{t}.{d}")] for d in ("radial", "tangential")]
+                            for t in planets])
+    else:
+        brg = spec.families[planet_rolling.FAMILY]
+        fb = planet_rolling.planet_frame_loads(brg, planet_rolling.observe(brg, q)["bearing_force"]) * spec.scales.force
+        bearing = np.array([fb[brg.names.index(f"{p_name}.carrier-{t}")] for t in planets])
     return StageLoads(sun, ring, len(sun) * sun / sun.sum(), bearing)
