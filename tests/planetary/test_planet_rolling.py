@@ -297,3 +297,16 @@ def test_short_simulation_runs_and_reports_the_planet_bearings():
     mag = np.hypot(ds.bearing_force.sel(component="x"), ds.bearing_force.sel(component="y"))
     assert np.all(np.isfinite(mag.values))
     np.testing.assert_allclose(mag.mean("time").values, 2.0 * T_S / (N * R_BS) * math.cos(ALPHA), rtol=0.03)
+
+
+def test_harmonic_balance_refuses_a_rotating_planet_cage():
+    """A turning cage makes the forces quasi-periodic (ball-pass frequency Z |rho| not a harmonic of the mesh
+    frequency): harmonic balance refuses it, as for the station bearings; a frozen cage is accepted."""
+    from herringbone.errors import ConfigError
+    from herringbone.resonance.train import check_periodic
+
+    with pytest.raises(ConfigError, match="cage = 'frozen'"):
+        check_periodic(rolling_spec())
+    d = rolling_data()
+    d["cage"] = "frozen"
+    check_periodic(build_train(parse_train(d)))

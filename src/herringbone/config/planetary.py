@@ -193,7 +193,7 @@ class TrainPlanetSet(PlanetSet):
     @model_validator(mode="after")
     def _one_bearing(self):
         if (self.bearing_N_per_m is None) == (self.bearing is None):
-            raise ValueError("planets: give exactly one of bearing_N_per_m (linear springs) and bearing (a ball or "
+            raise ValueError("give exactly one of bearing_N_per_m (linear springs) and bearing (a ball or "
                              f"roller bearing table); got bearing_N_per_m = {self.bearing_N_per_m} and bearing = "
                              f"{'a table' if self.bearing is not None else None}")
         b = self.bearing
@@ -201,7 +201,7 @@ class TrainPlanetSet(PlanetSet):
             outer = b.pitch_diameter_mm + b.element_diameter_mm
             if outer >= 2e3 * self.base_radius_m:
                 raise ValueError(
-                    f"planets.bearing: pitch_diameter_mm + {b.kind}_diameter_mm = {b.pitch_diameter_mm} + "
+                    f"bearing: pitch_diameter_mm + {b.kind}_diameter_mm = {b.pitch_diameter_mm} + "
                     f"{b.element_diameter_mm} = {outer:.6g} mm must be below the planet's base diameter "
                     f"2 base_radius_m = {2e3 * self.base_radius_m:.6g} mm (the bearing sits inside the planet)")
         return self

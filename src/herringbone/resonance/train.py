@@ -36,7 +36,6 @@ from .train_aft import COMPILED_FAMILIES, train_aft
 
 __all__ = ["train_second_order", "train_branch_stability", "check_periodic"]
 
-_ROLLING = ("ball_bearing", "roller_bearing")
 #: The compiled evaluation is used for sample sets of at least this many phases (an AFT grid, N >= 4H+1),
 #: and kept for this many sample sets.
 _AFT_MIN_SAMPLES = 8
@@ -60,9 +59,8 @@ def check_periodic(spec: DynamicsSpec) -> None:
         an integer multiple of the reference mesh frequency; the message names the element and its ratio.
     """
     source = f"train '{spec.name}' for harmonic balance"
-    for fam in _ROLLING:
-        blk = spec.families.get(fam)
-        if blk is not None and np.any(blk.shared["cage_ratio"] != 0.0):
+    for fam, blk in spec.families.items():  # the rolling families (station and planet bearings) have a cage
+        if "cage_ratio" in blk.shared and np.any(blk.shared["cage_ratio"] != 0.0):
             raise ConfigError([
                 f"harmonic balance of train '{spec.name}' needs cage = 'frozen' (with a rotating cage the ball-pass "
                 "frequencies are not harmonics of the mesh frequency, so no periodic solution exists)"], source)

@@ -337,7 +337,8 @@ def stage_bearings(cfg, p, topology, member_speed: dict, omega_n: float) -> list
                 raise ValueError(f"roller_diameter_mm = {b.roller_diameter_mm} must be below pitch_diameter_mm = "
                                  f"{b.pitch_diameter_mm}")
     except ValueError as err:
-        raise ConfigError([f"{owner}: {err}"]) from None
+        given = ", ".join(f"{k} = {v}" for k, v in b.model_dump().items() if k.endswith("_mm") or k.startswith("n_"))
+        raise ConfigError([f"{owner} ({given}): {err}"]) from None
     rho = 0.0 if frozen else cage_ratio(member_speed["sun"] - member_speed["carrier"], p.teeth.planet, gamma)
     car = p.central_members["carrier"]
     c = 2.0 * b.damping_ratio * p.planets.mass_kg * omega_n
