@@ -310,3 +310,15 @@ def test_harmonic_balance_refuses_a_rotating_planet_cage():
     d = rolling_data()
     d["cage"] = "frozen"
     check_periodic(build_train(parse_train(d)))
+
+
+def test_ball_pass_frequency_is_a_forcing_frequency():
+    """The planet bearings' ball-pass frequency Z |rho| = 9 (1 + 9.525/46) / 68 cycles per mesh period is among
+    the train's forcing frequencies (the response classification needs it), once per bearing."""
+    from herringbone.analysis.pipeline import forcing_frequencies
+
+    class _System:
+        specs = [rolling_spec()]
+
+    got = forcing_frequencies(_System())
+    np.testing.assert_allclose(got, [[9 * (1.0 + 9.525 / 46.0) / 68.0] * 3], rtol=1e-14)

@@ -110,7 +110,7 @@ def forcing_frequencies(system) -> np.ndarray:
     """Forcing frequencies of every point besides the excitation frequency, cycles per excitation period.
 
     For a gear train (a system with ``specs``): the ball-pass frequency ``Z |rho|`` of every rolling
-    bearing with a rotating cage (``rho`` its cage angle per unit reference-mesh phase, ``Z`` its
+    bearing (station and planet bearings) with a rotating cage (``rho`` its cage angle per unit reference-mesh phase, ``Z`` its
     number of rolling elements; with equal elements the bearing force repeats every 1/Z of a cage
     turn, so the cage frequency itself forces only through this harmonic), the frequency ratio of every
     other mesh, and the load fluctuation's frequency ratio when the load fluctuates. Other systems
@@ -127,7 +127,7 @@ def forcing_frequencies(system) -> np.ndarray:
     rows = []
     for spec in specs:
         row = []
-        for fam in ROLLING_FAMILIES:
+        for fam in ROLLING_FAMILIES + ("planet_rolling_bearing",):  # station bearings, then planet bearings
             blk = spec.families.get(fam)
             if blk is not None:
                 row += [float(z * abs(r)) for z, r in zip(blk.shared["n_balls"], blk.shared["cage_ratio"]) if r != 0.0]
