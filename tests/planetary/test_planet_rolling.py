@@ -141,10 +141,14 @@ def test_force_on_a_general_state_is_the_hand_law(bearing):
 def test_g_is_the_linear_elements_rows_rotated_by_psi():
     """Rows d_x, d_y of every rolling bearing over the train's DOFs equal the linear planet bearing's radial and
     tangential rows (same stage with bearing_N_per_m) rotated: d_x = cos psi d_rad - sin psi d_tan,
-    d_y = sin psi d_rad + cos psi d_tan."""
+    d_y = sin psi d_rad + cos psi d_tan. The builder's free rotation (sun and carrier, ring held) is the linear
+    stage's: it leaves every bearing undeformed, so it does not depend on the bearing law."""
     lin = build_train(load_train("planetary-spur"))
     roll = rolling_spec()
     assert lin.dof_names == roll.dof_names
+    assert roll.rigid_modes.shape == lin.rigid_modes.shape == (roll.n_dof, 1)
+    np.testing.assert_allclose(roll.rigid_modes * np.sign(roll.rigid_modes[8, 0]),
+                               lin.rigid_modes * np.sign(lin.rigid_modes[8, 0]), rtol=0, atol=1e-12)
     n = lin.n_dof
     pb, pr = lin.families["planet_bearing"], roll.families[FAM]
 
@@ -322,3 +326,26 @@ def test_ball_pass_frequency_is_a_forcing_frequency():
 
     got = forcing_frequencies(_System())
     np.testing.assert_allclose(got, [[9 * (1.0 + 9.525 / 46.0) / 68.0] * 3], rtol=1e-14)
+
+
+def test_herringbone_stage_with_roller_planet_bearings():
+    """The ``planetary`` preset (herringbone, T_s = 400 N m, r_bs = 36.8603 mm, transverse pressure angles
+    21.8802 deg) with roller planet bearings and no gravity: every pin carries 2 F cos(alpha_t) tangentially,
+    F = T_s / (N r_bs) the transverse sun mesh force per planet (sun moment balance), nothing radially; the
+    planets' axial DOFs stay on their linear springs (no z in the rolling bearings' G)."""
+    d = load_train("planetary").model_dump(mode="json", exclude_none=True)
+    d["gravity_m_s2"] = 0.0
+    st = d["planetary"][0]
+    st.pop("bearing_damping_ratio", None)
+    del st["planets"]["bearing_N_per_m"]
+    st["planets"]["bearing"] = dict(ROLLER)
+    spec = build_train(parse_train(d))
+    eq = static_equilibrium(spec)
+    assert eq.success, eq.message
+    F = 400.0 / (3 * 0.0368603)
+    loads = stage_loads(spec, eq.q)
+    np.testing.assert_allclose(loads.bearing_N[:, 1], 2.0 * F * math.cos(math.radians(21.8802)), rtol=1e-8)
+    np.testing.assert_allclose(loads.bearing_N[:, 0], 0.0, atol=1e-8 * F)
+    blk = spec.families[FAM]
+    assert not any(spec.dof_names[i].endswith(".z") for i, g in zip(blk.dof.ravel(), blk.per_point["g"].transpose(
+        0, 2, 1).reshape(-1, 2)) if np.any(g != 0.0))

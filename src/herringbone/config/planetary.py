@@ -185,8 +185,8 @@ class TrainPlanetSet(PlanetSet):
     (:mod:`herringbone.model.planetary`: ``natural_modes``, ``static_load_sharing``) needs ``bearing_N_per_m``;
     the train's modes are those of its tangent at the static equilibrium."""
 
-    bearing_N_per_m: float | None = Field(None, gt=0.0, le=1.0e13,
-                                          description="isotropic linear planet bearing stiffness [N/m]; or give bearing")
+    bearing_N_per_m: float | None = Field(
+        None, gt=0.0, le=1.0e13, description="isotropic linear planet bearing stiffness [N/m]; or give bearing")
     bearing: Annotated[PlanetBallBearing | PlanetRollerBearing, Field(discriminator="kind")] | None = Field(
         None, description="a rolling-element planet bearing { kind = 'ball' | 'roller', ... }; or give bearing_N_per_m")
 
@@ -383,7 +383,8 @@ class PlanetarySpec(PlanetaryStage):
                     f"non-positive single-contact stiffness: stiffness_variation * (eps - floor(eps)) must be < 1")
         if self.planets.bearing is not None and self.bearing_damping_ratio is not None:
             problems.append(f"bearing_damping_ratio = {self.bearing_damping_ratio} is for linear planet bearings "
-                            "(planets.bearing_N_per_m); give the rolling planet bearing's planets.bearing.damping_ratio")
+                            "(planets.bearing_N_per_m); give the rolling planet bearing's "
+                            "planets.bearing.damping_ratio")
         if self.pin_errors_um is not None:
             if len(self.pin_errors_um) != self.n_planets:
                 problems.append(f"pin_errors_um has {len(self.pin_errors_um)} entries: give (radial, tangential) "

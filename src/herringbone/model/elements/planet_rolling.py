@@ -150,7 +150,8 @@ def build(bearings: list[PlanetRollingBearing], topology, k_ref: float, c_ref: f
         e0[k] = (er * cp - et * sp) / length, (er * sp + et * cp) / length
     return FamilyBlock(
         family=FAMILY, names=tuple(b.name for b in bearings), dof=dof,
-        per_point={"g": g, "kn": np.array([b.contact_constant * length ** (b.exponent - 1.0) / k_ref for b in bearings]),
+        per_point={"g": g,
+                   "kn": np.array([b.contact_constant * length ** (b.exponent - 1.0) / k_ref for b in bearings]),
                    "clear": np.array([b.clearance / length for b in bearings]),
                    "c": np.array([b.damping / c_ref for b in bearings]), "e0": e0},
         shared={"exp": np.array([b.exponent for b in bearings]),
@@ -328,7 +329,8 @@ def stage_bearings(cfg, p, topology, member_speed: dict, omega_n: float) -> list
                                         math.radians(b.contact_angle_deg)).gamma
         else:
             law = roller_bearing(owner, "", n_rollers=b.n_rollers, roller_diameter=b.roller_diameter_mm * 1e-3,
-                                 pitch_diameter=b.pitch_diameter_mm * 1e-3, effective_length=b.effective_length_mm * 1e-3,
+                                 pitch_diameter=b.pitch_diameter_mm * 1e-3,
+                                 effective_length=b.effective_length_mm * 1e-3,
                                  clearance=b.clearance_um * 1e-6, clearance_kind=b.clearance_kind,
                                  shaft_speed_over_mesh=0.0, frozen_cage=True, cage_phase=0.0,
                                  contact_constant=b.contact_constant_N_per_m10_9)

@@ -270,8 +270,8 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     if bearings:
         families[planet_bearing.FAMILY] = planet_bearing.build(bearings, topo, k_ref, c_ref, L)
     else:
-        families[planet_rolling.FAMILY] = planet_rolling.build(planet_rolling.stage_bearings(cfg, p, topo, speed_m, omega_n),
-                                                               topo, k_ref, c_ref, L)
+        rolling = planet_rolling.stage_bearings(cfg, p, topo, speed_m, omega_n)
+        families[planet_rolling.FAMILY] = planet_rolling.build(rolling, topo, k_ref, c_ref, L)
     linear = linear_table(_linear_elements(cfg, topo, omega_n) + _supports(p, topo, cfg.structural_damping_ratio),
                           topo.scale, k_ref, c_ref)
     S = topo.scale
@@ -397,6 +397,7 @@ def stage_loads(spec: DynamicsSpec, q: np.ndarray) -> StageLoads:
                             for t in planets])
     else:
         brg = spec.families[planet_rolling.FAMILY]
-        fb = planet_rolling.planet_frame_loads(brg, planet_rolling.observe(brg, q)["bearing_force"]) * spec.scales.force
+        fb = planet_rolling.planet_frame_loads(brg, planet_rolling.observe(brg, q)["bearing_force"])
+        fb = fb * spec.scales.force
         bearing = np.array([fb[brg.names.index(f"{p_name}.carrier-{t}")] for t in planets])
     return StageLoads(sun, ring, len(sun) * sun / sun.sum(), bearing)
