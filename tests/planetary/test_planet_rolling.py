@@ -109,7 +109,8 @@ def test_force_on_a_general_state_is_the_hand_law(bearing):
     spec = rolling_spec(bearing)
     blk, L, S = spec.families[FAM], spec.scales.length, spec.topology.scale
     rng = np.random.default_rng(7)
-    x_si = rng.normal(scale=8e-6, size=spec.n_dof) / np.where(spec.topology.scale > 1.0, R_C, 1.0)
+    is_theta = np.array([name.endswith(".theta") for name in spec.dof_names])
+    x_si = rng.normal(scale=8e-6, size=spec.n_dof) / np.where(is_theta, R_C, 1.0)  # [m], rotations [rad] ~ 8 um / r_c
     q = x_si / (L * S)
     psi = 0.7
     gen = planet_rolling.force(blk, np.array([psi]), q[:, None], np.zeros((spec.n_dof, 1)), spec.omega)[:, 0]
@@ -117,7 +118,8 @@ def test_force_on_a_general_state_is_the_hand_law(bearing):
     n = 1.5 if bearing is BALL else 10.0 / 9.0
     z = bearing.get("n_balls", bearing.get("n_rollers"))
     kn = KN if bearing is BALL else KR
-    rho = blk.shared["cage_ratio"][0]
+    gamma = (bearing.get("ball_diameter_mm") or bearing.get("roller_diameter_mm")) / bearing["pitch_diameter_mm"]
+    rho = -(1.0 + gamma) / (2 * 34)  # the cage rate of test_cage_rate_and_frozen_cage
     hand_gen = np.zeros(spec.n_dof)
     loaded = 0
     for k, ps in enumerate(PSI):
