@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
@@ -87,9 +88,41 @@ def test_load_sharing_factor_equal_planets_and_a_pin_error_against_the_static_so
                                       "planetary.stage1.carrier.support.torsional_Nm_per_rad": 2e6,
                                       "planetary.stage1.te_amplitude_um": 0.0,
                                       "planetary.stage1.stiffness_variation": 0.0})
-    ds = simulate(run, transient_periods=0, recorded_periods=4).dataset
+    res = simulate(run, transient_periods=0, recorded_periods=4)
+    ds = res.dataset
     ref = static_load_sharing(run.train.planetary[0], T_S, pin_errors_m=np.array(errors) * 1e-6)
+    # the orbits of the central members: at rest where the core's static solution puts them (the error pushes
+    # the sun off centre by tenths of a micrometre)
+    orb = res.orbits()
+    assert list(orb.body.values) == ["stage1.carrier", "stage1.ring", "stage1.sun"] and orb.attrs["units"] == "m"
+    for member in ("sun", "carrier", "ring"):
+        want = [ref.q[ref.dof_names.index(f"{member}.{c}")] for c in ("x", "y")]
+        assert np.hypot(*want) > 1e-8
+        np.testing.assert_allclose(orb.sel(body=f"stage1.{member}").values, np.broadcast_to(want, (ds.sizes["time"], 2)),
+                                   rtol=1e-5, atol=1e-6 * np.hypot(*want))
+    res.plot_orbits()
     for path, ref_force in (("sun", ref.sun_mesh_N), ("ring", ref.ring_mesh_N)):
         mine = ds.planet_load_share.sel(path=path).mean("time").values
         assert np.ptp(mine) > 0.02  # the error makes the sharing unequal (3.6 % here)
         np.testing.assert_allclose(mine, N * ref_force / ref_force.sum(), rtol=1e-6)
+
+
+def test_order_lines_of_rolling_planet_bearings():
+    """Ball planet bearings (9 balls, d = 9.525 mm, D = 46 mm, no contact angle): the planet turns on its pin at
+    s = Z_s Z_r / ((Z_s + Z_r) Z_p) per sun revolution (Willis, ring held); with the pin (inner ring) fixed the
+    cage turns at s (1 + d/D) / 2, the balls pass a point of the planet's bore at Z s (1 - d/D) / 2 and of the
+    pin at Z s (1 + d/D) / 2 (by hand from the rolling kinematics: the cage runs at the mean of the two rings'
+    speeds weighted by their contact radii)."""
+    from herringbone.config.run import RunConfig
+    from herringbone.config.train import parse_train
+
+    from ..planetary.test_planet_rolling import BALL, rolling_data
+
+    run = RunConfig(parse_train(rolling_data(BALL)))
+    lines = {name: (kind, o) for name, kind, o in order_lines(run, run.spec())}
+    s = Z_S * Z_R / ((Z_S + Z_R) * 34)
+    g = 9.525 / 46.0
+    for key, kind, want in (("FTF", "cage", s * (1 + g) / 2), ("BPFO", "ball_pass_outer", 9 * s * (1 - g) / 2),
+                            ("BPFI", "ball_pass_inner", 9 * s * (1 + g) / 2)):
+        got_kind, got = lines[f"stage1 planet bearings {key}"]
+        assert got_kind == kind and got == pytest.approx(want, rel=1e-12)

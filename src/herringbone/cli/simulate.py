@@ -85,6 +85,8 @@ def simulate(
             "mesh_force": result.plot_mesh_force(n_periods=show_periods),
             "bearing_forces": result.plot_bearing_forces(n_periods=show_periods),
         }
+        if "planetary" in ds.attrs.get("config_toml", ""):  # a stage: the orbits of its central members
+            figures["orbits"] = result.plot_orbits(n_periods=show_periods)
         if "mesh_te" in ds and float(ds.time[-1] - ds.time[0]) >= result.order_reference().mesh_period_s:
             figures["order_spectrum"] = result.plot_order_spectrum()  # the TE of every mesh, in input-shaft orders
             if "bearing_force" in ds:  # the reaction |F| of every bearing, with its cage and ball-pass lines

@@ -97,3 +97,35 @@ def plot_bearing_forces(ds: xr.Dataset, *, n_periods: float | None = 20, fig=Non
     fig.axes[0].set_title("bearing forces")
     fig.axes[-1].set_xlabel("time [ms]")
     return fig
+
+
+def plot_orbits(orbits: xr.DataArray, *, n_periods: float | None = 20, ds: xr.Dataset | None = None, fig=None):
+    """The x-y orbit of every body of ``orbits`` (body, time, component) [m], in um, one panel each, equal axes.
+
+    ``ds`` (the simulation dataset) cuts the last ``n_periods`` excitation periods; the bodies of a planetary stage
+    are in the carrier frame.
+    """
+    if ds is not None and n_periods is not None:
+        keep = last_periods(ds[["tau"]], n_periods).time
+        orbits = orbits.sel(time=keep)
+    n = orbits.sizes["body"]
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    if fig is None:
+        fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.4 * rows), constrained_layout=True, squeeze=False)
+    else:
+        axes = fig.subplots(rows, cols, squeeze=False)
+    for k, body in enumerate(orbits.body.values):
+        ax = axes[k // cols][k % cols]
+        o = orbits.sel(body=body) * 1e6
+        ax.plot(o.sel(component="x"), o.sel(component="y"), lw=0.7)
+        ax.plot(float(o.sel(component="x")[-1]), float(o.sel(component="y")[-1]), "o", ms=3)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(str(body), fontsize=9)
+        ax.set_xlabel("x [um]")
+        ax.set_ylabel("y [um]")
+    for k in range(n, rows * cols):
+        axes[k // cols][k % cols].set_visible(False)
+    frame = " (carrier frame)" if "carrier frame" in orbits.attrs.get("frame", "") else ""
+    fig.suptitle(f"orbits of the bodies' centres{frame}", fontsize=10)
+    return fig

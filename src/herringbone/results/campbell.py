@@ -45,7 +45,7 @@ def order_lines(run, spec, mesh_harmonics: int = 3) -> list[tuple[str, str, floa
     (name ``<bearing> FTF`` ...).
     """
     if "planetary" in spec.info:
-        return _planetary_lines(spec, mesh_harmonics)
+        return _planetary_lines(spec, mesh_harmonics, run.train.planetary[0])
     speed = spec.info["shaft_speed"]
     shaft_of = run.train.station_shaft()
     lines = []
@@ -68,13 +68,32 @@ def order_lines(run, spec, mesh_harmonics: int = 3) -> list[tuple[str, str, floa
     return lines
 
 
-def _planetary_lines(spec, mesh_harmonics: int) -> list[tuple[str, str, float]]:
+def _planetary_lines(spec, mesh_harmonics: int, stage) -> list[tuple[str, str, float]]:
     """The order lines of a planetary stage: its mesh frequency Z_s |w_s - w_c| (every sun-planet and ring-planet
-    mesh of the stage meshes at it) and its harmonics, and the speed of every rotating central member, all per
-    revolution of the input member (the speeds of :func:`herringbone.model.planetary.train_stage.stage_speeds`)."""
+    mesh of the stage meshes at it) and its harmonics, the speed of every rotating central member, all per
+    revolution of the input member (the speeds of :func:`herringbone.model.planetary.train_stage.stage_speeds`),
+    and, for rolling planet bearings, their cage and ball-pass orders in the carrier frame.
+
+    A planet bearing's pin (inner ring) is fixed in the carrier and the planet (outer ring) turns relative to
+    it at s = Z_s |w_s - w_c| / Z_p; the textbook orders of a turning inner ring (cage (1 - gamma)/2, ball pass
+    Z (1 -/+ gamma)/2 over the outer/inner ring, :func:`herringbone.model.bearing_orders.bearing_orders`) give,
+    for a turning outer ring, the cage s (1 + gamma)/2 and the same ball-pass orders: over the planet's bore
+    Z s (1 - gamma)/2 (``ball_pass_outer``), over the pin Z s (1 + gamma)/2 (``ball_pass_inner``)."""
     pl = spec.info["planetary"]
     lines = [(f"{pl['stage']} mesh x{k}", "mesh", k * pl["mesh_teeth_speed"]) for k in range(1, mesh_harmonics + 1)]
     lines += [(f"{pl['stage']}.{m}", "shaft", abs(w)) for m, w in pl["member_speed"].items() if w != 0.0]
+    b = stage.planets.bearing
+    if b is not None:
+        if b.kind == "ball":
+            geom = RollingElementSet(b.n_balls, b.ball_diameter_mm * 1e-3, b.pitch_diameter_mm * 1e-3,
+                                     math.radians(b.contact_angle_deg))
+        else:
+            geom = RollingElementSet(b.n_rollers, b.roller_diameter_mm * 1e-3, b.pitch_diameter_mm * 1e-3)
+        o = bearing_orders(geom)
+        s = pl["mesh_teeth_speed"] / stage.teeth.planet
+        name = f"{pl['stage']} planet bearings"
+        lines += [(f"{name} FTF", "cage", s * (1.0 - o.cage)), (f"{name} BPFO", "ball_pass_outer", s * o.ball_pass_outer),
+                  (f"{name} BPFI", "ball_pass_inner", s * o.ball_pass_inner)]
     return lines
 
 

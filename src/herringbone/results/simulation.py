@@ -330,6 +330,44 @@ class SimulationResult(DatasetResult):
 
         return plot_bearing_forces(self.dataset, **kwargs)
 
+    def orbit_bodies(self) -> list[str]:
+        """The bodies with both lateral DOFs (x, y): a planetary stage's sun, ring, carrier (those not held) and
+        planets, or a train's stations."""
+        names = [str(d) for d in self.dataset.dof.values]
+        bodies = [d[:-2] for d in names if d.endswith(".x")]
+        return [b for b in bodies if f"{b}.y" in names]
+
+    def orbits(self, bodies=None) -> xr.DataArray:
+        """Centre orbits (body, time, component) [m] of ``bodies`` (default :meth:`orbit_bodies`; a planetary
+        stage's central members first): the recorded x and y of each body, in the carrier frame for a stage.
+
+        Raises
+        ------
+        ConfigError
+            A body without both x and y (grounded, or not in the train), naming the bodies that have them.
+        """
+        have = self.orbit_bodies()
+        if bodies is None:
+            central = [b for b in have if b.rsplit(".", 1)[-1] in ("sun", "ring", "carrier")]
+            bodies = central or have
+        bodies = [bodies] if isinstance(bodies, str) else list(bodies)
+        bad = [b for b in bodies if b not in have]
+        if bad:
+            raise ConfigError([f"orbits of {', '.join(map(repr, bad))}: no x and y DOFs (grounded or not a body); "
+                               f"bodies with both: {', '.join(have) or 'none'}"], "orbits")
+        q = self.dataset.q
+        out = xr.concat([xr.concat([q.sel(dof=f"{b}.{c}", drop=True) for c in ("x", "y")], dim="component")
+                         for b in bodies], dim="body")
+        frame = "carrier frame" if any(b.rsplit(".", 1)[-1] in ("sun", "ring", "carrier") for b in bodies) else "fixed"
+        return out.assign_coords(body=bodies, component=["x", "y"]).transpose("body", "time", "component").assign_attrs(
+            units="m", long_name="centre displacement", frame=frame)
+
+    def plot_orbits(self, bodies=None, **kwargs):
+        """x-y orbits of the bodies' centres (:func:`herringbone.plotting.time_history.plot_orbits`)."""
+        from ..plotting.time_history import plot_orbits
+
+        return plot_orbits(self.orbits(bodies), ds=self.dataset, **kwargs)
+
     # order analysis (herringbone.analysis.orders)
     def order_reference(self, mesh_harmonics: int = 3):
         """Input shaft frequency, mesh period, order lines (:func:`~herringbone.results.campbell.order_lines`,
