@@ -76,3 +76,13 @@ def test_cli_modes_of_the_herringbone_preset():
                                              for h in (1, 2))
     for m in data["modes"]:
         assert 0.0 <= sum(m["mesh_energy"].values()) <= 1.0 + 1e-9
+    # Lin and Parker's classes of the planar modes (N = 3: 6 rotational with 3 central rotations, here 5 with the
+    # ring held; the rest translational pairs), and the 6 axial modes of the six bodies' z (the two helices'
+    # cross terms cancel at equal mean stiffness: the planar and axial problems separate, docs/planetary.md)
+    classes = [m["class"] for m in data["modes"]]
+    assert (classes.count("rotational"), classes.count("translational"), classes.count("axial")) == (5, 12, 6)
+    r = runner.invoke(app, ["modes", "planetary-spur", "--json"])
+    classes = [m["class"] for m in json.loads(r.stdout)["modes"]]
+    assert (classes.count("rotational"), classes.count("translational")) == (6, 12) and len(classes) == 18
+    r = runner.invoke(app, ["modes", "planetary"])
+    assert r.exit_code == 0 and "rotational" in r.output and "axial" in r.output, r.output

@@ -69,25 +69,44 @@ def modes(
     """Natural frequencies and modes linearised at the static equilibrium, with each mode's mesh strain-energy share."""
     from ..systems.train_statics import modal_analysis
 
-    spec = _load(config_path, overrides).spec()
+    run = _load(config_path, overrides)
+    spec = run.spec()
     result = modal_analysis(spec)
     rows = result.table()
     omega_n = spec.scales.omega_n
+    if "planetary" in spec.info:  # Lin and Parker's class of each mode (rotational, translational, planet)
+        from ..model.planetary.train_stage import classify_modes
+
+        for r, c in zip(rows, classify_modes(spec, run.train.planetary[0], result.frequency_hz, result.shapes)):
+            r["class"] = c
     if as_json:
         _write_stdout(json.dumps({"omega_n_rad_s": omega_n, "equilibrium": result.equilibrium.message,
                                   "helices": list(result.helix_names), "modes": rows}, indent=2) + "\n")
         return
     table = Table(title=f"linearised modes of '{spec.name}' (omega_n = {omega_n:.6g} rad/s; "
                         f"{result.equilibrium.message})", title_justify="left")
-    for col in ("mode", "omega/omega_n", "f [Hz]", *(f"energy {h}" for h in result.helix_names), "dominant DOFs"):
-        table.add_column(col, justify="left" if col == "dominant DOFs" else "right")
+    classes = ("class",) if rows and "class" in rows[0] else ()
+    groups = _energy_columns(spec, result.helix_names)
+    for col in ("mode", "omega/omega_n", "f [Hz]", *classes, *(f"energy {g}" for g in groups), "dominant DOFs"):
+        table.add_column(col, justify="left" if col in ("dominant DOFs", "class") else "right")
     for r in rows:
         table.add_row(
             str(r["mode"]), f"{r['omega_over_omega_n']:.4f}", f"{r['frequency_hz']:.1f}",
-            *(f"{r['mesh_energy'][h]:.3f}" for h in result.helix_names),
+            *((r["class"],) if classes else ()),
+            *(f"{sum(r['mesh_energy'][h] for h in hs):.3f}" for hs in groups.values()),
             "rigid rotation" if r["rigid"] else ", ".join(r["dominant_dofs"]),
         )
     out.print(table)
+
+
+def _energy_columns(spec, helices) -> dict[str, list[str]]:
+    """The table's mesh-energy columns: one per helix, or for a planetary stage one per mesh path (its sun-planet
+    and ring-planet helices summed; the JSON output keeps every helix)."""
+    if "planetary" not in spec.info:
+        return {h: [h] for h in helices}
+    stage = spec.info["planetary"]["stage"]
+    return {f"{stage} {path}-planet": [h for h in helices if h.startswith(f"{stage}.{path}-")]
+            for path in ("sun", "ring")}
 
 
 def _speed_range(rpm) -> tuple[float, float]:

@@ -348,7 +348,8 @@ def lin_parker_coordinates(spec: DynamicsSpec, p: PlanetarySpec, q: np.ndarray) 
 
 def classify_modes(spec: DynamicsSpec, p: PlanetarySpec, frequency_hz: np.ndarray, shapes: np.ndarray,
                    rel_tol: float = 1e-6) -> list[str]:
-    """Lin and Parker's class of every mode of the train (rotational, translational, planet or mixed).
+    """Lin and Parker's class of every mode of the train (rotational, translational, planet or mixed), or
+    ``axial`` for a mode of a herringbone stage that moves only along the axis (z).
 
     Parameters
     ----------
@@ -365,8 +366,12 @@ def classify_modes(spec: DynamicsSpec, p: PlanetarySpec, frequency_hz: np.ndarra
 
     phi = lin_parker_coordinates(spec, p, shapes)
     out = [""] * len(frequency_hz)
+    tol = max(rel_tol, 1e-9) * 10.0
+    planar = np.array([not d.endswith(".z") for d in spec.dof_names])
+    sh = np.asarray(shapes)
     for grp in frequency_groups(np.asarray(frequency_hz), rel_tol):
-        c = classify(p, phi[:, grp], tol=max(rel_tol, 1e-9) * 10.0)
+        axial = np.linalg.norm(sh[planar][:, grp]) <= tol * np.linalg.norm(sh[:, grp])
+        c = "axial" if axial else classify(p, phi[:, grp], tol=tol)
         for i in grp:
             out[i] = c
     return out
