@@ -29,7 +29,7 @@ same approximation); the mesh excitation runs at the mesh frequency of the confi
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -45,7 +45,7 @@ from ..spec import DynamicsSpec, Scales
 from ..topology import Node, Topology
 from .phasing import mesh_phases
 
-__all__ = ["build_planetary_stage", "stage_speeds", "stage_topology", "line_elements", "stage_wave",
+__all__ = ["build_planetary_stage", "StagePart", "stage_part", "stage_info", "structural_stiffness", "stage_speeds", "stage_topology", "line_elements", "stage_wave",
            "lin_parker_coordinates", "classify_modes", "stagger_phase",
            "StageLoads", "stage_loads"]
 
@@ -210,7 +210,8 @@ def _check_translations(p: PlanetarySpec, topo: Topology, k_total: np.ndarray) -
     problems = []
     for dirs, field in ((("x", "y"), "translational_N_per_m"), (("z",), "axial_N_per_m")):
         for d in dirs:
-            t = np.array([1.0 if name.endswith(f".{d}") else 0.0 for name in topo.dof_names])
+            t = np.array([1.0 if name.endswith(f".{d}") and name.startswith(f"{p.name}.") else 0.0
+                          for name in topo.dof_names])  # the stage's bodies (a train may hold shafts too)
             if t.any() and np.abs(k_total @ t).max() <= 1e-12 * np.abs(k_total).max():
                 problems.append(f"planetary.{p.name}: the whole stage translates freely along {d}: give sun, ring or "
                                 f"carrier a support.{field} (all are 'free')")
@@ -253,6 +254,83 @@ def _input_torque(cfg: TrainConfig, p: PlanetarySpec, member_in: str, k_ref: flo
     return float(p.n_planets * ld.mean_load * k_ref * L * p.sun.base_radius_m)
 
 
+@dataclass(frozen=True)
+class StagePart:
+    """The elements of one planetary stage in a train's topology, scaled (:func:`stage_part`).
+
+    Attributes
+    ----------
+    families : dict
+        ``helical_mesh`` (the stage's meshes) and ``planet_bearing`` or ``planet_rolling_bearing`` blocks.
+    frame : FamilyBlock or None
+        The ``carrier_frame`` block (``carrier_frame_terms``), kept apart: it restrains nothing, so the
+        caller adds it after its stiffness checks.
+    supports : list of LinearElement
+        The stage's finite supports and axial planet bearings (SI, DOF indices of the train's topology).
+    elements : list of LineElement
+        The meshes and linear planet bearings (SI).
+    meshes : list of LineElement
+        The meshes among ``elements``.
+    """
+
+    families: dict
+    frame: object
+    supports: list
+    elements: list
+    meshes: list
+
+
+def stage_part(cfg: TrainConfig, p: PlanetarySpec, topo: Topology, member_speed: dict, ref_teeth_speed: float,
+               scales: Scales) -> StagePart:
+    """The scaled elements of stage ``p`` in the train topology ``topo`` (which holds its bodies).
+
+    Parameters
+    ----------
+    member_speed : dict
+        Signed speed of sun, ring and carrier (fixed frame, counter-clockwise) per unit input speed.
+    ref_teeth_speed : float
+        The reference mesh frequency per unit input speed (teeth times speed of its driver); the stage's
+        meshes run at ``Z_s |w_s - w_c| / ref_teeth_speed`` times the reference mesh frequency (1 for a
+        stage alone), their rolling planet bearings' cages and the carrier frame at their rates per
+        reference mesh phase.
+    scales : Scales
+        The train's one set of scales (k_ref, m_e, omega_n, omega_m).
+    """
+    L, k_ref, m_e = scales.length, scales.k_ref, scales.m_e
+    c_ref = m_e * scales.omega_n
+    ratio = p.teeth.sun * abs(member_speed["sun"] - member_speed["carrier"]) / ref_teeth_speed
+    elements = line_elements(p, topo, cfg.structural_damping_ratio)
+    meshes = [e for e in elements if e.kind in ("sun_planet", "ring_planet")]
+    bearings = [e for e in elements if e not in meshes]
+    mesh = planet_bearing.build(meshes, topo, k_ref, c_ref, L, family=helical_mesh.FAMILY)
+    if ratio != 1.0:
+        mesh = replace(mesh, shared={**mesh.shared, "freq_ratio": np.full(len(meshes), ratio),
+                                     "te_rate": np.full(len(meshes), ratio)})
+    families = {helical_mesh.FAMILY: mesh}
+    if bearings:
+        families[planet_bearing.FAMILY] = planet_bearing.build(bearings, topo, k_ref, c_ref, L)
+    else:
+        rolling = planet_rolling.stage_bearings(cfg, p, topo, member_speed, scales.omega_n)
+        if ratio != 1.0:  # cage rate per unit reference mesh phase
+            rolling = [replace(b, cage_ratio=b.cage_ratio * ratio) for b in rolling]
+        families[planet_rolling.FAMILY] = planet_rolling.build(rolling, topo, k_ref, c_ref, L)
+    frame = None
+    if p.carrier_frame_terms:
+        frame = carrier_frame.build(_frame_bodies(p, topo), member_speed["carrier"] / ref_teeth_speed,
+                                    scales.omega_m / scales.omega_n, m_e)
+    return StagePart(families=families, frame=frame, supports=_supports(p, topo, cfg.structural_damping_ratio),
+                     elements=elements, meshes=meshes)
+
+
+def structural_stiffness(linear, families: dict, n: int) -> np.ndarray:
+    """K (n, n) of the linear table and the families at rest: the meshes' mean stiffness with the backlash
+    closed, a rolling planet bearing's structure (a Hertz contact has no stiffness at rest)."""
+    return linear.stiffness_matrix(n) + sum(
+        planet_rolling.structural_stiffness(b, n) if f == planet_rolling.FAMILY
+        else helical_mesh.static_tangent(helical_mesh.with_clearance_scale(b, 0.0), np.zeros(n), n)
+        for f, b in families.items())
+
+
 def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     """The dimensionless spec of a train that is one planetary stage (module docstring).
 
@@ -279,30 +357,17 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     _check_speed(cfg, omega_m / omega_n, omega_n, teeth_speed)
     scales = Scales(length=L, k_ref=float(k_ref), m_e=float(m_e), omega_n=omega_n, omega_m=float(omega_m))
     c_ref = m_e * omega_n
-    elements = line_elements(p, topo, cfg.structural_damping_ratio)
-    meshes = [e for e in elements if e.kind in ("sun_planet", "ring_planet")]
-    bearings = [e for e in elements if e not in meshes]
-    families = {helical_mesh.FAMILY: planet_bearing.build(meshes, topo, k_ref, c_ref, L, family=helical_mesh.FAMILY)}
-    if bearings:
-        families[planet_bearing.FAMILY] = planet_bearing.build(bearings, topo, k_ref, c_ref, L)
-    else:
-        rolling = planet_rolling.stage_bearings(cfg, p, topo, speed_m, omega_n)
-        families[planet_rolling.FAMILY] = planet_rolling.build(rolling, topo, k_ref, c_ref, L)
-    linear = linear_table(_linear_elements(cfg, topo, omega_n) + _supports(p, topo, cfg.structural_damping_ratio),
-                          topo.scale, k_ref, c_ref)
+    part = stage_part(cfg, p, topo, speed_m, teeth_speed, scales)
+    families = dict(part.families)
+    linear = linear_table(_linear_elements(cfg, topo, omega_n) + part.supports, topo.scale, k_ref, c_ref)
     S = topo.scale
     t_in = _input_torque(cfg, p, m_in, k_ref, L)
     ld = cfg.load
-    n = topo.n_dof
-    k_total = linear.stiffness_matrix(n) + sum(  # a Hertz contact has no stiffness at rest: its structure
-        planet_rolling.structural_stiffness(b, n) if f == planet_rolling.FAMILY
-        else helical_mesh.static_tangent(helical_mesh.with_clearance_scale(b, 0.0), np.zeros(n), n)
-        for f, b in families.items())
+    k_total = structural_stiffness(linear, families, topo.n_dof)
     _check_translations(p, topo, k_total)
     phi = _rigid_rotation(k_total)
-    if p.carrier_frame_terms:
-        families[carrier_frame.FAMILY] = carrier_frame.build(
-            _frame_bodies(p, topo), speed_m["carrier"] / teeth_speed, omega_m / omega_n, m_e)
+    if part.frame is not None:
+        families[carrier_frame.FAMILY] = part.frame
     balance = speed
     if phi.shape[1]:  # balance the torques on the model's own free rotation (phi . f = 0)
         balance = {b: float(phi[topo.index(b, "theta"), 0] * S[topo.index(b, "theta")])
@@ -310,17 +375,24 @@ def build_planetary_stage(cfg: TrainConfig) -> DynamicsSpec:
     t_mean, t_fluct, t_out = torque_vectors(topo, ld.input_stations, ld.output_stations, t_in, balance,
                                             ld.fluctuation_ratio, ld.fluctuation == "balanced")
     info = {"ref_teeth_speed": teeth_speed, "shaft_speed": speed, "shaft_sense": {b: 1.0 for b in speed}, "helices": [], "ball_bearings": [],
-            "roller_bearings": [], "meshes": _mesh_records(p, meshes), "gear_inertia": {},
+            "roller_bearings": [], "meshes": _mesh_records(p, part.meshes), "gear_inertia": {},
             "input_torque": float(t_in),
             "output_torque": t_out,
-            "planetary": {"stage": p.name, "elements": elements, "mesh_phases": mesh_phases(p),
-                          "member_speed": speed_m, "mesh_teeth_speed": teeth_speed}}
+            "planetary": stage_info(p, part, speed_m, teeth_speed)}
     return DynamicsSpec(
         name=cfg.name, topology=topo, mass=topo.masses * S**2 / m_e, linear=linear,
         families=families, f_const=(t_mean + gravity_vector(topo, cfg.gravity_m_s2)) * S / (k_ref * L),
         f_fluct=t_fluct * S / (k_ref * L),
         fluct_ratio=float(ld.fluctuation_frequency_ratio), omega=omega_m / omega_n, scales=scales,
         rigid_modes=phi, info=info)
+
+
+def stage_info(p: PlanetarySpec, part: StagePart, member_speed: dict, ref_teeth_speed: float) -> dict:
+    """``spec.info["planetary"]``: the stage's name, elements, mesh phases, member speeds and mesh frequency per
+    unit input speed, and that frequency over the reference mesh frequency (``mesh_frequency_ratio``)."""
+    teeth_speed = p.teeth.sun * abs(member_speed["sun"] - member_speed["carrier"])
+    return {"stage": p.name, "elements": part.elements, "mesh_phases": mesh_phases(p), "member_speed": member_speed,
+            "mesh_teeth_speed": teeth_speed, "mesh_frequency_ratio": teeth_speed / ref_teeth_speed}
 
 
 def lin_parker_coordinates(spec: DynamicsSpec, p: PlanetarySpec, q: np.ndarray) -> np.ndarray:
@@ -401,7 +473,9 @@ def stage_loads(spec: DynamicsSpec, q: np.ndarray) -> StageLoads:
     p_name = spec.info["planetary"]["stage"]
     mesh = spec.families[helical_mesh.FAMILY]
     fm = helical_mesh.observe(mesh, q)["mesh_force"] * spec.scales.force
-    local = [n[len(p_name) + 1:].split(".")[0] for n in mesh.names]  # "sun-p1" of "<stage>.sun-p1[.h]"
+    mine = [k for k, n in enumerate(mesh.names) if n.startswith(f"{p_name}.")]  # not the shafts' helices
+    fm = fm[mine]
+    local = [mesh.names[k][len(p_name) + 1:].split(".")[0] for k in mine]  # "sun-p1" of "<stage>.sun-p1[.h]"
     planets = sorted({n.split("-")[1] for n in local}, key=lambda t: int(t[1:]))
 
     def total(member, tag):
