@@ -85,11 +85,17 @@ def test_loads_on_central_members_and_the_held_member():
     _refused(d, "input and output are both 's.sun'")
 
 
-def test_a_stage_beside_shafts_is_refused_for_now():
+def test_a_stage_beside_unjoined_shafts_is_refused():
+    """A stage beside shafts is a train (tests/planetary/test_beside_shafts.py); shafts that nothing joins to the
+    input or the stage have no speed and are refused, naming them."""
     d = train_data(3)
     two = load_train("two-stage").model_dump()
-    d["shafts"] = copy.deepcopy(two["shafts"])
-    _refused(d, "planetary.s: a planetary stage beside shafts is not supported yet")
+    for k in ("shafts", "gears", "meshes"):
+        d[k] = copy.deepcopy(two[k])
+    with pytest.raises(ConfigError) as err:
+        build_train(parse_train(d))
+    assert "no chain of meshes and torsional couplings joins them" in str(err.value)
+    assert all(sh["name"] in str(err.value) for sh in two["shafts"])
 
 
 def test_a_stage_without_any_lateral_support():

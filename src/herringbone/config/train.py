@@ -13,7 +13,8 @@ A train is a list of elements in named tables; names, not indices, connect them:
 * ``[[ball_bearings]]``, ``[[roller_bearings]]`` and ``[[journal_bearings]]`` on stations;
 * ``[[planetary]]``: a planetary stage (:class:`~herringbone.config.planetary.PlanetarySpec`, docs/planetary.md)
   whose bodies ``<stage>.sun``, ``.ring``, ``.carrier``, ``.p1`` ... are stations of their own (x, y, theta
-  in the carrier frame); for now a stage is the whole train (no shafts beside it);
+  in the carrier frame); a stage is a whole train, or sits beside shafts joined to them by torsional and
+  axial ``[[couplings]]`` to its central members (docs/planetary.md);
 * ``[load]`` (input torque on named stations, balancing output torque, fluctuation),
   ``[excitation]``, ``[scaling]``, ``[material]``, and train-wide ``gravity_m_s2``,
   ``structural_damping_ratio``, ``cage``.
@@ -413,9 +414,6 @@ class TrainConfig(_Spec):
         problems: list[str] = []
         if not self.shafts and not self.planetary:
             problems.append("shafts: a train needs at least one [[shafts]] table (or a [[planetary]] stage)")
-        if self.shafts and self.planetary:
-            problems.append(f"planetary.{self.planetary[0].name}: a planetary stage beside shafts is not supported "
-                            f"yet (shafts: {', '.join(sh.name for sh in self.shafts)}); give the stage alone")
         self._check_names(problems)
         if not problems:
             self._check_references(problems)
@@ -526,9 +524,35 @@ class TrainConfig(_Spec):
                                         "(one mesh per gear; give the idler two gears)")
                     used[g] = m.name
 
+    def stage_couplings(self) -> list[tuple[CouplingSpec, str, str]]:
+        """(coupling, shaft station, stage body) of every coupling that joins a shaft station to a body of the
+        planetary stage (the order of ``between`` as given)."""
+        bodies = {b for p in self.planetary for b in p.stations()}
+        out = []
+        for c in self.couplings:
+            a, b = c.between
+            if b in bodies and a not in bodies:
+                out.append((c, a, b))
+            elif a in bodies and b not in bodies:
+                out.append((c, b, a))
+        return out
+
+    def held_member(self) -> str | None:
+        """The central member of the stage beside shafts that is held (speed 0): neither joined to a shaft by a
+        torsional coupling nor a load station; None unless exactly one is."""
+        p = self.planetary[0]
+        used = {body for c, _, body in self.stage_couplings() if c.torsional_Nm_per_rad > 0.0}
+        if self.load is not None:
+            used |= {*self.load.input_stations, *self.load.output_stations}
+        free = [m for m, name in p.central_members.items() if name not in used]
+        return free[0] if len(free) == 1 else None
+
     def _check_planetary(self, problems: list[str]) -> None:
         """The load of a planetary stage: input and output on two different central members, the third held."""
         if not self.planetary:
+            return
+        if self.shafts:
+            self._check_beside_shafts(problems)
             return
         p = self.planetary[0]
         if self.load is None:
@@ -563,6 +587,65 @@ class TrainConfig(_Spec):
                                 "neither input nor output must be held (a torsional stiffness or 'grounded'), else "
                                 "the stage has two free rotations")
 
+    def _check_beside_shafts(self, problems: list[str]) -> None:
+        """A stage beside shafts (docs/planetary.md, "A stage beside shafts"): joined only by torsional or axial
+        couplings between a shaft station and a central member, loads on shafts or central members, exactly one
+        central member held (neither coupled in rotation nor loaded), no station bearings on its bodies."""
+        p = self.planetary[0]
+        stage = f"planetary.{p.name}"
+        bodies = p.stations()
+        central = set(p.central_members.values())
+        if self.load is None:
+            problems.append(f"{stage}: a train with a planetary stage needs a [load] section")
+            return
+        for fld in ("stiffness_N_per_m", "mass_kg"):
+            if getattr(self.scaling, fld) is not None:
+                problems.append(f"scaling.{fld} = {getattr(self.scaling, fld)}: the scales of a train with meshes "
+                                "come from its reference mesh; omit it")
+        for c in self.couplings:
+            a, b = c.between
+            if a in bodies and b in bodies:
+                problems.append(f"coupling '{c.name}' joins two bodies of planetary stage '{p.name}' ('{a}', '{b}'); "
+                                "a coupling joins a shaft station to a central member (use a spring)")
+        for c, shaft_st, body in self.stage_couplings():
+            if body not in central:
+                problems.append(f"coupling '{c.name}': '{body}' is a planet; a coupling joins a shaft station to a "
+                                f"central member of stage '{p.name}' ({', '.join(sorted(central))})")
+            elif c.lateral_N_per_m > 0.0:
+                problems.append(f"coupling '{c.name}': lateral_N_per_m = {c.lateral_N_per_m:g} joins shaft station "
+                                f"'{shaft_st}' to '{body}', but a stage's x and y are in the carrier frame, which turns, "
+                                "and a shaft's in the fixed frame: only theta and z (along the common axis) are the "
+                                "same in both; give torsional_Nm_per_rad and/or axial_N_per_m only (0 <= "
+                                "lateral_N_per_m <= 0)")
+        for s in self.springs:
+            a, b = s.between
+            if s.lateral_N_per_m > 0.0 and ((a in bodies) != (b in bodies)) and GROUND not in s.between:
+                problems.append(f"spring '{s.name}': lateral_N_per_m = {s.lateral_N_per_m:g} joins a shaft station to "
+                                "a body of the stage, whose x and y are in the turning carrier frame; give 0")
+        others = [b.name for b in (*self.ball_bearings, *self.roller_bearings, *self.journal_bearings)
+                  if b.station in bodies]
+        if others:
+            problems.append(f"{stage}: rolling and journal bearings on a planetary stage's bodies are not supported "
+                            f"(bearings: {', '.join(others)}); use sun/ring/carrier.support")
+        for side in ("input_stations", "output_stations"):
+            st = getattr(self.load, side)
+            on_stage = [x for x in st if x in bodies]
+            if on_stage and (len(st) != 1 or st[0] not in central):
+                problems.append(f"load.{side} = {st}: name shaft stations or one central member of planetary stage "
+                                f"'{p.name}' ({', '.join(sorted(central))})")
+        if problems:
+            return
+        if self.held_member() is None:
+            used = sorted({body for c, _, body in self.stage_couplings() if c.torsional_Nm_per_rad > 0.0}
+                          | ({*self.load.input_stations, *self.load.output_stations} & central))
+            problems.append(f"{stage}: exactly one central member must be held (neither joined to a shaft by a "
+                            f"torsional coupling nor a load station); coupled or loaded: {', '.join(used) or 'none'}")
+            return
+        held = self.held_member()
+        if p.member(held).support.torsional_Nm_per_rad == "free":
+            problems.append(f"{stage}.{held}.support.torsional_Nm_per_rad = 'free': the held member (neither coupled "
+                            "nor loaded) must be held (a torsional stiffness or 'grounded')")
+
     def shaft_graph(self) -> dict[str, list[tuple[str, str]]]:
         """Shaft -> [(neighbour shaft, joining element name)] over meshes, couplings and planetary stages."""
         shaft_of = self.station_shaft()
@@ -592,7 +675,7 @@ class TrainConfig(_Spec):
             if self.meshes:
                 problems.append("a train with meshes needs a [load] section (input and output stations)")
             return
-        if self.planetary:
+        if self.planetary and not self.shafts:
             return  # _check_planetary: one central member each, joined through the planets
         shaft_of = self.station_shaft()
         graph = self.shaft_graph()

@@ -453,6 +453,10 @@ def build_train(cfg: TrainConfig) -> DynamicsSpec:
         A physically inconsistent element (gear geometry, bearing geometry ...) or a train in which
         some shaft direction is restrained by nothing; the message names the elements.
     """
+    if cfg.planetary and cfg.shafts:  # shafts and a planetary stage (docs/planetary.md)
+        from .planetary.beside import build_with_stage
+
+        return _check_restrained(build_with_stage(cfg))
     if cfg.planetary:  # a train that is one planetary stage (docs/planetary.md)
         from .planetary.train_stage import build_planetary_stage
 

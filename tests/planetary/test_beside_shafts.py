@@ -1,0 +1,209 @@
+"""A planetary stage beside shafts (docs/planetary.md, "A stage beside shafts").
+
+Sources of truth:
+* torsional modes: a second assembly written here, the Lin-Parker core's M and K
+  (:mod:`herringbone.model.planetary.matrices`, checked against Lin and Parker's published Table 2) plus the
+  shafts' inertias and the couplings added by hand on the coupled coordinates: u = r theta, so a coupling
+  k between theta_shaft and theta_sun has the energy k (theta_shaft - u_s / r_s)^2 / 2;
+* speeds: Willis' equation Z_s (w_s - w_c) = -Z_r (w_r - w_c) and the parallel mesh's tooth ratio, by hand;
+* statics: the moment balance of sun and pinion by hand (F_sn = T_sun / (N r_bs), T_sun the input torque
+  through the parallel meshes' tooth ratios; the pinion's mesh force T_in / (r_b1 cos beta_b));
+* the compiled right-hand side against the NumPy forces of the same spec (a second implementation);
+* bad input: the messages name the coupling or member and the reason.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from herringbone.config.train import parse_train
+from herringbone.errors import ConfigError
+from herringbone.model.planetary import matrices as lp
+from herringbone.model.train import build_train
+from herringbone.systems.train_batch import train_batch
+from herringbone.systems.train_statics import modal_analysis, static_equilibrium
+
+from ._benchmark import R_C, R_S, lin_parker_data
+
+TEETH = {"sun": 26, "ring": 94, "planet": 34}
+J_IN, J_OUT, K_IN, K_OUT, K_BRAKE = 0.02, 0.5, 2.0e5, 1.0e6, 3.0e5
+
+
+def quill_train(brake: bool = False, **stage) -> dict:
+    """Input shaft (one torsional station) -> quill coupling -> sun; carrier -> coupling -> output shaft; ring held
+    on its torsional spring (Lin and Parker's k_ru); the output shaft on a torsional brake spring if ``brake``."""
+    st = {"name": "s", **lin_parker_data(3, teeth=TEETH), **stage}
+    d = {"name": "quill", "gravity_m_s2": 0.0,
+         "shafts": [{"name": "in", "stations": [{"name": "in.a", "dofs": "t", "inertia_kg_m2": J_IN}]},
+                    {"name": "out", "stations": [{"name": "out.a", "dofs": "t", "inertia_kg_m2": J_OUT}]}],
+         "couplings": [{"name": "quill", "between": ["in.a", "s.sun"], "torsional_Nm_per_rad": K_IN},
+                       {"name": "output", "between": ["s.carrier", "out.a"], "torsional_Nm_per_rad": K_OUT}],
+         "load": {"input_stations": ["in.a"], "output_stations": ["out.a"], "input_torque_Nm": 0.0},
+         "planetary": [st]}
+    if brake:
+        d["springs"] = [{"name": "brake", "between": ["out.a", "ground"], "torsional_Nm_per_rad": K_BRAKE}]
+    return d
+
+
+def _hand_frequencies(stage, brake: bool) -> np.ndarray:
+    """[Hz] of the Lin-Parker core's M, K with theta_in, theta_out appended and the couplings added by hand."""
+    free = lp.free_dofs(stage)
+    M, K = lp.mass_matrix(stage)[np.ix_(free, free)], lp.stiffness_matrix(stage)[np.ix_(free, free)]
+    names = [n for n, f in zip(lp.dof_names(stage), free) if f]
+    n = len(names)
+    Mf, Kf = np.zeros((n + 2, n + 2)), np.zeros((n + 2, n + 2))
+    Mf[:n, :n], Kf[:n, :n] = M, K
+    Mf[n, n], Mf[n + 1, n + 1] = J_IN, J_OUT
+    for k, shaft, u, r in ((K_IN, n, names.index("sun.u"), R_S), (K_OUT, n + 1, names.index("carrier.u"), R_C)):
+        g = np.zeros(n + 2)
+        g[shaft], g[u] = 1.0, -1.0 / r  # theta_shaft - u / r
+        Kf += k * np.outer(g, g)
+    if brake:
+        Kf[n + 1, n + 1] += K_BRAKE
+    lam = scipy.linalg.eigh(Kf, Mf, eigvals_only=True)
+    return np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)
+
+
+@pytest.mark.parametrize("brake", [False, True])
+def test_torsional_modes_equal_a_hand_assembly(brake):
+    """Frequencies of input shaft + quill + stage + output shaft equal the hand assembly to 1e-9; without the brake
+    the train turns freely (ring held, the rest free): one rigid mode."""
+    cfg = parse_train(quill_train(brake))
+    spec = build_train(cfg)
+    assert spec.n_dof == 3 * 6 + 2 and spec.rigid_modes.shape[1] == (0 if brake else 1)
+    f = modal_analysis(spec.with_clearance_scale(0.0)).frequency_hz
+    ref = _hand_frequencies(cfg.planetary[0], brake)
+    if not brake:
+        assert f[0] < 1e-3 and ref[0] < 1e-3
+        f, ref = f[1:], ref[1:]
+    np.testing.assert_allclose(f, ref, rtol=1e-9, atol=0.0)
+
+
+def _shaft(name: str, teeth: int, mass: float, kind: str = "xyzt") -> tuple[dict, dict, list[dict]]:
+    """A gear shaft with one station (all DOFs) on lateral and axial springs to ground, and its gear."""
+    shaft = {"name": name, "stations": [{"name": f"{name}.g", "dofs": kind}]}
+    gear = {"name": f"{name}-gear", "station": f"{name}.g", "teeth": teeth, "mass_kg": mass}
+    springs = [{"name": f"{name}-support", "between": [f"{name}.g", "ground"], "lateral_N_per_m": 1.0e9,
+                "axial_N_per_m": 5.0e8}]
+    return shaft, gear, springs
+
+
+def _mesh(name: str, driver: str, driven: str, **kw) -> dict:
+    return {"name": name, "kind": "helical", "driver": [driver], "driven": [driven], "normal_module_mm": 2.0,
+            "helix_angle_deg": 15.0, "face_width_mm": 30.0, "half_backlash_um": 0.0, "te_amplitude_um": 0.0, **kw}
+
+
+def wind_train(torque: float = 0.0, **stage) -> dict:
+    """Rotor on the carrier (input), ring held on its spring, the sun on a quill to the pinion of a parallel
+    helical stage (22 -> 41 teeth), the wheel the output."""
+    st = {"name": "s", **lin_parker_data(3, teeth=TEETH), **stage}
+    shafts, gears, springs = zip(_shaft("hs", 22, 2.0), _shaft("ls", 41, 6.0))
+    return {"name": "wind", "gravity_m_s2": 0.0, "shafts": list(shafts), "gears": list(gears),
+            "springs": [s for ss in springs for s in ss],
+            "meshes": [_mesh("par", "hs-gear", "ls-gear")],
+            "couplings": [{"name": "quill", "between": ["s.sun", "hs.g"], "torsional_Nm_per_rad": 5.0e5}],
+            "load": {"input_stations": ["s.carrier"], "output_stations": ["ls.g"], "input_torque_Nm": torque},
+            "excitation": {"input_speed_rpm": 300.0}, "planetary": [st]}
+
+
+def test_speeds_willis_through_a_parallel_mesh():
+    """Carrier input, ring held: w_s = 1 + Z_r/Z_s (Willis), the pinion at w_s, the wheel at w_s 22/41; the stage's
+    meshes at Z_s |w_s - w_c| / (22 w_s) of the parallel mesh frequency; omega_m = 22 w_s 300 rpm."""
+    spec = build_train(parse_train(wind_train()))
+    w = spec.info["shaft_speed"]
+    ws = 1.0 + 94.0 / 26.0
+    for body, want in (("s.carrier", 1.0), ("s.ring", 0.0), ("s.sun", ws), ("hs", ws), ("ls", ws * 22.0 / 41.0)):
+        assert w[body] == pytest.approx(want, rel=1e-12, abs=1e-14), body
+    assert spec.info["shaft_sense"]["hs"] == 1.0 and spec.info["shaft_sense"]["ls"] == -1.0
+    blk = spec.families["helical_mesh"]
+    ratio = dict(zip(blk.names, blk.shared["freq_ratio"]))
+    assert ratio["par"] == pytest.approx(1.0, rel=1e-14)
+    for name in ("s.sun-p1", "s.ring-p2"):
+        assert ratio[name] == pytest.approx(26.0 * (ws - 1.0) / (22.0 * ws), rel=1e-12)
+    assert spec.scales.omega_m == pytest.approx(22.0 * ws * 300.0 * 2.0 * math.pi / 60.0, rel=1e-12)
+
+
+def idler_train(torque: float) -> dict:
+    """Input pinion (20 teeth) -> idler (two gears, 31 and 29 teeth) -> gear of 47 teeth on a quill to the sun;
+    ring held on its spring, carrier output. Two meshes keep the sun's shaft turning about +z."""
+    st = {"name": "s", **lin_parker_data(3, teeth=TEETH)}
+    a, b, c = _shaft("a", 20, 1.0), _shaft("b", 31, 2.0), _shaft("c", 47, 3.0)
+    gears = [a[1], b[1], {"name": "b-gear2", "station": "b.g", "teeth": 29, "mass_kg": 2.0}, c[1]]
+    return {"name": "idler", "gravity_m_s2": 0.0, "shafts": [a[0], b[0], c[0]], "gears": gears,
+            "springs": a[2] + b[2] + c[2],
+            "meshes": [_mesh("m1", "a-gear", "b-gear"), _mesh("m2", "b-gear2", "c-gear", centre_angle_deg=90.0)],
+            "couplings": [{"name": "quill", "between": ["c.g", "s.sun"], "torsional_Nm_per_rad": 5.0e5}],
+            "load": {"input_stations": ["a.g"], "output_stations": ["s.carrier"], "input_torque_Nm": torque},
+            "planetary": [st]}
+
+
+def test_static_torque_path_through_parallel_meshes():
+    """T_sun = T_in (31/20)(47/29) through the idler; every sun mesh carries F = T_sun / (3 r_bs) along its line
+    (the sun's moment balance); the input pinion's mesh F = T_in / (r_b1 cos beta_b) on its normal line."""
+    T = 120.0
+    cfg = parse_train(idler_train(T))
+    spec = build_train(cfg)
+    eq = static_equilibrium(spec)
+    assert eq.success, eq.message
+    names = spec.families["helical_mesh"].names
+    force = dict(zip(names, eq.outputs["helical_mesh"]["mesh_force"] * spec.scales.force))
+    t_sun = T * (31.0 / 20.0) * (47.0 / 29.0)
+    for k in (1, 2, 3):
+        assert force[f"s.sun-p{k}"] == pytest.approx(t_sun / (3.0 * R_S), rel=1e-9)
+    geom = spec.info["meshes"]["m1"].geometry
+    assert force["m1"] == pytest.approx(T / (geom.r1 * math.cos(geom.alpha_t) * math.cos(geom.beta_b)), rel=1e-9)
+    assert spec.info["output_torque"] > 0.0
+
+
+def test_kernel_rhs_equals_numpy_forces():
+    """The compiled right-hand side of a stage beside shafts (one merged helical mesh block: the parallel helix and
+    the stage's meshes at their own frequency ratio, Fourier orders 5 and 7 padded) equals the NumPy forces on
+    random states, two points differing in load."""
+    specs = [build_train(parse_train(wind_train(t, stiffness_variation=0.3, te_amplitude_um=1.0, fourier_order=7,
+                                                half_backlash_um=2.0)))
+             for t in (0.0, 300.0)]
+    blk = specs[0].families["helical_mesh"]
+    assert blk.per_point["kap_a"].shape == (len(blk), 7) and not blk.per_point["kap_a"][0, 5:].any()
+    batch = train_batch(specs)
+    rng = np.random.default_rng(7)
+    n = specs[0].n_dof
+    y = rng.normal(scale=3.0, size=(2 * n, len(specs)))
+    for psi in (0.0, 0.41, 2.3):
+        got = batch.rhs(psi, y)
+        for p, spec in enumerate(specs):
+            q, v = y[:n, p:p + 1], y[n:, p:p + 1]
+            f = spec.external_force(np.array([psi]))[:, 0] - spec.dynamic_force(np.array([psi]), q, v)[:, 0]
+            np.testing.assert_allclose(got[n:, p], f / spec.mass, rtol=1e-12, atol=1e-12 * np.abs(f / spec.mass).max())
+
+
+def test_lateral_coupling_to_a_stage_body_is_refused():
+    d = quill_train()
+    d["couplings"][0]["lateral_N_per_m"] = 1.0e8
+    with pytest.raises(ConfigError) as err:
+        parse_train(d)
+    msg = str(err.value)
+    assert "coupling 'quill'" in msg and "lateral_N_per_m = 1e+08" in msg and "carrier frame" in msg
+
+
+def test_stage_without_a_held_member_is_refused():
+    d = quill_train()
+    d["couplings"].append({"name": "ring-q", "between": ["out.a", "s.ring"], "torsional_Nm_per_rad": 1.0e5})
+    with pytest.raises(ConfigError) as err:
+        parse_train(d)
+    msg = str(err.value)
+    assert "exactly one central member must be held" in msg and "s.ring" in msg and "s.sun" in msg
+
+
+def test_free_held_member_and_planet_coupling_are_refused():
+    d = quill_train()
+    d["planetary"][0]["ring"]["support"] = {"translational_N_per_m": 1e8, "torsional_Nm_per_rad": "free"}
+    with pytest.raises(ConfigError, match=r"planetary\.s\.ring\.support\.torsional_Nm_per_rad = 'free'"):
+        parse_train(d)
+    d = quill_train()
+    d["couplings"][1]["between"] = ["s.p1", "out.a"]
+    with pytest.raises(ConfigError, match=r"coupling 'output': 's\.p1' is a planet"):
+        parse_train(d)
