@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from herringbone.config.train import parse_train
+from herringbone.config.train import load_train, parse_train
 from herringbone.errors import ConfigError
 from herringbone.model.planetary import matrices as lp
 from herringbone.model.train import build_train
@@ -207,3 +207,78 @@ def test_free_held_member_and_planet_coupling_are_refused():
     d["couplings"][1]["between"] = ["s.p1", "out.a"]
     with pytest.raises(ConfigError, match=r"coupling 'output': 's\.p1' is a planet"):
         parse_train(d)
+
+
+def mirrored_train(torque: float) -> dict:
+    """Input pinion (20 teeth) -> gear of 47 teeth, whose shaft turns about -z, on a quill (torsional and axial)
+    to the sun of the herringbone ``planetary`` preset's stage; ring held, carrier output."""
+    st = load_train("planetary").model_dump()["planetary"][0]
+    a, c = _shaft("a", 20, 1.0), _shaft("c", 47, 3.0)
+    return {"name": "mirrored", "gravity_m_s2": 0.0, "shafts": [a[0], c[0]], "gears": [a[1], c[1]],
+            "springs": a[2] + c[2], "meshes": [_mesh("m1", "a-gear", "c-gear")],
+            "couplings": [{"name": "quill", "between": ["c.g", "stage1.sun"], "torsional_Nm_per_rad": 5.0e5,
+                           "axial_N_per_m": 2.0e8}],
+            "load": {"input_stations": ["a.g"], "output_stations": ["stage1.carrier"], "input_torque_Nm": torque},
+            "planetary": [st]}
+
+
+def test_stage_seen_from_minus_z_behind_one_parallel_mesh():
+    """The sun's shaft turns about -z: the stage's frame is the fixed one seen from -z (frame -1); T_sun = T_in 47/20
+    (by hand) and every sun mesh carries T_sun / (3 r_bs cos beta_b) per mesh on its normal lines (both helices);
+    the axial coupling acts on z_shaft + z'_sun (z' = -z): coefficients of one sign."""
+    T = 80.0
+    spec = build_train(parse_train(mirrored_train(T)))
+    assert spec.info["planetary"]["frame"] == -1.0 and spec.info["shaft_sense"]["c"] == -1.0
+    eq = static_equilibrium(spec)
+    assert eq.success, eq.message
+    names = spec.families["helical_mesh"].names
+    force = dict(zip(names, eq.outputs["helical_mesh"]["mesh_force"] * spec.scales.force))
+    t_sun = T * 47.0 / 20.0
+    beta_b = math.radians(23.39896)
+    for k in (1, 2, 3):
+        total = force[f"stage1.sun-p{k}.1"] + force[f"stage1.sun-p{k}.2"]
+        assert total == pytest.approx(t_sun / (3.0 * 0.0368603 * math.cos(beta_b)), rel=1e-9)
+    lin = spec.linear
+    e = lin.names.index("quill.z")
+    assert lin.gi[e] == 1.0 and lin.gj[e] == 1.0  # S = 1 on translations: z_c - (-z'_sun)
+    e = lin.names.index("quill.theta")
+    assert lin.gi[e] * lin.gj[e] < 0.0  # the rotations of one sense
+
+
+def test_preset_planetary_parallel_torque_path():
+    """planetary-parallel at its loaded equilibrium: the stage's free rotation has theta_s / theta_c =
+    r_c (cos alpha_s + cos alpha_r) / r_s (Lin and Parker's kinematics, docs/planetary.md), so by power
+    T_sun = T_c r_s / (r_c (cos alpha_s + cos alpha_r)); the quill carries it to the wheel, whose mesh force is
+    T_sun / (r_b1 cos beta_b); the sun's meshes carry -T_sun / (r_bs cos beta_b) in all (the driven sun: the
+    other flank, compression negative)."""
+    cfg = load_train("planetary-parallel")
+    spec = build_train(cfg)
+    eq = static_equilibrium(spec)
+    assert eq.success, eq.message
+    p = cfg.planetary[0]
+    alpha = math.radians(p.meshes.sun_pressure_angle_deg)
+    t_sun = 1900.0 * p.sun.base_radius_m / (p.carrier.base_radius_m * 2.0 * math.cos(alpha))
+    names = spec.families["helical_mesh"].names
+    force = dict(zip(names, eq.outputs["helical_mesh"]["mesh_force"] * spec.scales.force))
+    geom = spec.info["meshes"]["is-hs"].geometry
+    assert force["is-hs"] == pytest.approx(t_sun / (geom.r1 * math.cos(geom.alpha_t) * math.cos(geom.beta_b)),
+                                           rel=1e-9)
+    sun = sum(f for n, f in force.items() if n.startswith("stage1.sun-"))
+    assert sun == pytest.approx(-t_sun / (p.sun.base_radius_m * math.cos(math.radians(p.base_helix_angle_deg))),
+                                rel=1e-9)
+    ws = 1.0 + 90.0 / 24.0
+    assert spec.info["shaft_speed"]["hs"] == pytest.approx(ws * 71.0 / 25.0, rel=1e-12)
+
+
+@pytest.mark.slow  # a transient of 400 periods and figures
+def test_cli_modes_and_simulate_run_on_planetary_parallel(tmp_path):
+    from typer.testing import CliRunner
+
+    from herringbone.cli import app
+
+    runner = CliRunner()
+    r = runner.invoke(app, ["modes", "planetary-parallel", "--json"])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(app, ["simulate", "planetary-parallel", "--periods", "5", "-o", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "result.nc").is_file() and "helix is-hs" in r.output

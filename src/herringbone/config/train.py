@@ -48,7 +48,8 @@ __all__ = [
 
 PRESET_DIR = Path(__file__).with_name("presets")
 #: Built-in train presets (files in ``config/presets``).
-PRESETS = ("paper", "floating-pinion", "single-helical", "two-stage", "planetary-spur", "planetary")
+PRESETS = ("paper", "floating-pinion", "single-helical", "two-stage", "planetary-spur", "planetary",
+           "planetary-parallel")
 GROUND = "ground"
 
 
