@@ -282,3 +282,48 @@ def test_cli_modes_and_simulate_run_on_planetary_parallel(tmp_path):
     r = runner.invoke(app, ["simulate", "planetary-parallel", "--periods", "5", "-o", str(tmp_path)])
     assert r.exit_code == 0, r.output
     assert (tmp_path / "result.nc").is_file() and "helix is-hs" in r.output
+
+
+def _preset(**stage) -> dict:
+    d = load_train("planetary-parallel").model_dump()
+    d["planetary"][0].update(stage)
+    return d
+
+
+def test_carrier_frame_and_rolling_planet_bearings_beside_shafts():
+    """carrier_frame_terms: Omega_c / omega_n with Omega_c = 316 rpm of the carrier (the input speed, by hand); the
+    frame restrains nothing (the free rotation stays). Rolling planet bearings: the cage rate per unit reference
+    mesh phase is -sign(w_s - w_c)(1 + gamma)/(2 Z_p) (per stage mesh phase, docs/planetary.md) times the stage's
+    mesh frequency over the parallel mesh's, 24 (4.75 - 1)/(71 * 4.75); gamma = D / d_m (no contact angle)."""
+    spec = build_train(parse_train(_preset(carrier_frame_terms=True)))
+    blk = spec.families["carrier_frame"]
+    np.testing.assert_allclose(blk.per_point["speed"], 316.0 * 2.0 * math.pi / 60.0 / spec.scales.omega_n,
+                               rtol=1e-12)
+    assert spec.rigid_modes.shape[1] == 1 and static_equilibrium(spec).success
+    d = _preset()
+    planets = d["planetary"][0]["planets"]
+    planets.pop("bearing_N_per_m", None)
+    planets["bearing"] = {"kind": "ball", "n_balls": 9, "ball_diameter_mm": 12.0, "pitch_diameter_mm": 60.0,
+                          "clearance_um": 5.0}
+    spec = build_train(parse_train(d))
+    rho = -(1.0 + 12.0 / 60.0) / (2.0 * 33.0) * 24.0 * 3.75 / (71.0 * 4.75)
+    np.testing.assert_allclose(spec.families["planet_rolling_bearing"].shared["cage_ratio"], rho, rtol=1e-12)
+    assert spec.rigid_modes.shape[1] == 1
+
+
+def test_merged_mesh_block_pads_the_trailing_widths():
+    """The merged helical_mesh block: the parallel helix first (order 5 of the preset's mesh, TE-curve width 0),
+    the stage's meshes after it (order 9 here): kap_a/kap_b padded with zeros, each element's own DOF row
+    (distinct slots), the stage's kinds kept and -1 on the helix."""
+    from herringbone.model.elements import helical_mesh
+
+    spec = build_train(parse_train(_preset(fourier_order=9)))
+    blk = spec.families["helical_mesh"]
+    assert blk.names[0] == "is-hs" and blk.per_point["kap_a"].shape == (len(blk), 9)
+    assert not blk.per_point["kap_a"][0, 5:].any() and blk.per_point["kap_a"][0, :5].any()
+    assert blk.per_point["kap_a"][1:, 5:].any() and blk.per_point["te_a"].shape == (len(blk), 0)
+    assert all(len(set(row)) == 8 for row in blk.dof)
+    assert blk.shared["kind"][0] == -1 and set(blk.shared["kind"][1:]) == {0, 1}
+    # the helix's stiffness is its own wave: mean of kappa over its period equals kap0
+    psi = np.linspace(0.0, 2.0 * np.pi, 257)[:-1]
+    np.testing.assert_allclose(helical_mesh.stiffness(blk, psi)[0].mean(), blk.per_point["kap0"][0], rtol=1e-12)
