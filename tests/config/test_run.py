@@ -20,7 +20,7 @@ TWO_STAGE = tomllib.loads((PRESET_DIR / "two-stage.toml").read_text(encoding="ut
 
 def test_builtin_names_cover_both_formats():
     assert builtin_names() == ("paper", "reproduction", "floating-pinion", "single-helical", "two-stage", "planetary-spur",
-                             "planetary")
+                             "planetary", "planetary-parallel")
     assert load_run("paper").flat is not None
     assert load_run("two-stage").flat is None
 
