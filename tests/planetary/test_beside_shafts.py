@@ -49,17 +49,33 @@ def quill_train(brake: bool = False, **stage) -> dict:
     return d
 
 
-def _hand_frequencies(stage, brake: bool) -> np.ndarray:
-    """[Hz] of the Lin-Parker core's M, K with theta_in, theta_out appended and the couplings added by hand."""
+def star_train() -> dict:
+    """The quill train with the carrier held by a torsional spring (a star stage) and the output torque on the ring
+    itself (no output shaft: the ring turns against the sun, which a coupling to a shaft of the sun's sense cannot
+    join)."""
+    d = quill_train()
+    d["shafts"], d["couplings"] = d["shafts"][:1], d["couplings"][:1]
+    d["planetary"][0]["carrier"]["support"] = {"translational_N_per_m": 1e8, "torsional_Nm_per_rad": K_OUT}
+    d["load"]["output_stations"] = ["s.ring"]
+    return d
+
+
+def _hand_frequencies(stage, brake: bool, out_shaft: bool = True) -> np.ndarray:
+    """[Hz] of the Lin-Parker core's M, K with theta_in (and theta_out) appended and the couplings added by hand."""
     free = lp.free_dofs(stage)
     M, K = lp.mass_matrix(stage)[np.ix_(free, free)], lp.stiffness_matrix(stage)[np.ix_(free, free)]
     names = [n for n, f in zip(lp.dof_names(stage), free) if f]
     n = len(names)
-    Mf, Kf = np.zeros((n + 2, n + 2)), np.zeros((n + 2, n + 2))
+    m = n + 1 + out_shaft
+    Mf, Kf = np.zeros((m, m)), np.zeros((m, m))
     Mf[:n, :n], Kf[:n, :n] = M, K
-    Mf[n, n], Mf[n + 1, n + 1] = J_IN, J_OUT
+    Mf[n, n] = J_IN
+    if out_shaft:
+        Mf[n + 1, n + 1] = J_OUT
     for k, shaft, u, r in ((K_IN, n, names.index("sun.u"), R_S), (K_OUT, n + 1, names.index("carrier.u"), R_C)):
-        g = np.zeros(n + 2)
+        if shaft >= m:
+            continue
+        g = np.zeros(m)
         g[shaft], g[u] = 1.0, -1.0 / r  # theta_shaft - u / r
         Kf += k * np.outer(g, g)
     if brake:
@@ -81,6 +97,18 @@ def test_torsional_modes_equal_a_hand_assembly(brake):
         assert f[0] < 1e-3 and ref[0] < 1e-3
         f, ref = f[1:], ref[1:]
     np.testing.assert_allclose(f, ref, rtol=1e-9, atol=0.0)
+
+
+def test_star_stage_modes_and_speeds():
+    """Carrier held on its torsional spring (Lin and Parker's support stiffness k_theta / r_c^2 in the core), output
+    on the ring: frequencies equal the hand assembly to 1e-9; Willis with w_c = 0: w_r = -Z_s/Z_r per unit input."""
+    cfg = parse_train(star_train())
+    spec = build_train(cfg)
+    assert spec.rigid_modes.shape[1] == 0  # the carrier's spring and the ring's (Table 1) hold the rotation
+    f = modal_analysis(spec.with_clearance_scale(0.0)).frequency_hz
+    np.testing.assert_allclose(f, _hand_frequencies(cfg.planetary[0], False, out_shaft=False), rtol=1e-9, atol=0.0)
+    w = spec.info["shaft_speed"]
+    assert w["s.ring"] == pytest.approx(-26.0 / 94.0, rel=1e-12) and w["s.carrier"] == 0.0 and w["in"] == 1.0
 
 
 def _shaft(name: str, teeth: int, mass: float, kind: str = "xyzt") -> tuple[dict, dict, list[dict]]:

@@ -616,8 +616,8 @@ class TrainConfig(_Spec):
                 problems.append(f"coupling '{c.name}': lateral_N_per_m = {c.lateral_N_per_m:g} joins shaft station "
                                 f"'{shaft_st}' to '{body}', but a stage's x and y are in the carrier frame, which turns, "
                                 "and a shaft's in the fixed frame: only theta and z (along the common axis) are the "
-                                "same in both; give torsional_Nm_per_rad and/or axial_N_per_m only (0 <= "
-                                "lateral_N_per_m <= 0)")
+                                "same in both; give torsional_Nm_per_rad and/or axial_N_per_m only (lateral_N_per_m "
+                                "must be 0)")
         for s in self.springs:
             a, b = s.between
             if s.lateral_N_per_m > 0.0 and ((a in bodies) != (b in bodies)) and GROUND not in s.between:
@@ -639,8 +639,11 @@ class TrainConfig(_Spec):
         if self.held_member() is None:
             used = sorted({body for c, _, body in self.stage_couplings() if c.torsional_Nm_per_rad > 0.0}
                           | ({*self.load.input_stations, *self.load.output_stations} & central))
+            rest = sorted(central - set(used))
             problems.append(f"{stage}: exactly one central member must be held (neither joined to a shaft by a "
-                            f"torsional coupling nor a load station); coupled or loaded: {', '.join(used) or 'none'}")
+                            f"torsional coupling nor a load station); coupled or loaded: {', '.join(used) or 'none'}; "
+                            f"neither: {', '.join(rest) or 'none'} (with none held the stage has no reaction, with two "
+                            "its speeds are not determined)")
             return
         held = self.held_member()
         if p.member(held).support.torsional_Nm_per_rad == "free":

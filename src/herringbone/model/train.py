@@ -452,6 +452,11 @@ def build_train(cfg: TrainConfig) -> DynamicsSpec:
     ConfigError
         A physically inconsistent element (gear geometry, bearing geometry ...) or a train in which
         some shaft direction is restrained by nothing; the message names the elements.
+
+    Notes
+    -----
+    A train that is one planetary stage is built by :func:`herringbone.model.planetary.train_stage.build_planetary_stage`,
+    shafts with a stage beside them by :func:`herringbone.model.planetary.beside.build_with_stage` (docs/planetary.md).
     """
     if cfg.planetary and cfg.shafts:  # shafts and a planetary stage (docs/planetary.md)
         from .planetary.beside import build_with_stage
