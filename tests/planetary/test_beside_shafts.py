@@ -22,6 +22,7 @@ import scipy.linalg
 
 from herringbone.config.train import load_train, parse_train
 from herringbone.errors import ConfigError
+from herringbone.model.gyroscopic import gyroscopic_modes
 from herringbone.model.planetary import matrices as lp
 from herringbone.model.train import build_train
 from herringbone.systems.train_batch import train_batch
@@ -60,10 +61,13 @@ def star_train() -> dict:
     return d
 
 
-def _hand_frequencies(stage, brake: bool, out_shaft: bool = True) -> np.ndarray:
-    """[Hz] of the Lin-Parker core's M, K with theta_in (and theta_out) appended and the couplings added by hand."""
+def _hand_frequencies(stage, brake: bool, out_shaft: bool = True, carrier_speed: float = 0.0) -> np.ndarray:
+    """[Hz] of the Lin-Parker core's M, K with theta_in (and theta_out) appended and the couplings added by hand;
+    at a carrier speed [rad/s] with the core's Omega G and -Omega^2 K_Omega on the stage's coordinates."""
     free = lp.free_dofs(stage)
     M, K = lp.mass_matrix(stage)[np.ix_(free, free)], lp.stiffness_matrix(stage)[np.ix_(free, free)]
+    K = K - carrier_speed**2 * lp.centripetal_matrix(stage)[np.ix_(free, free)]
+    G = carrier_speed * lp.gyroscopic_matrix(stage)[np.ix_(free, free)]
     names = [n for n, f in zip(lp.dof_names(stage), free) if f]
     n = len(names)
     m = n + 1 + out_shaft
@@ -80,8 +84,27 @@ def _hand_frequencies(stage, brake: bool, out_shaft: bool = True) -> np.ndarray:
         Kf += k * np.outer(g, g)
     if brake:
         Kf[n + 1, n + 1] += K_BRAKE
+    if carrier_speed:
+        Gf = np.zeros((m, m))
+        Gf[:n, :n] = G
+        return gyroscopic_modes(Mf, Kf, Gf)[0] / (2.0 * np.pi)
     lam = scipy.linalg.eigh(Kf, Mf, eigvals_only=True)
     return np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)
+
+
+def test_carrier_frame_modes_beside_shafts():
+    """carrier_frame_terms on the braked quill train at 9000 rpm of the input shaft (the carrier at 26/120 of it,
+    Willis): the train's frequencies equal the hand assembly with the core's gyroscopic and centripetal matrices on
+    the stage's coordinates (nothing on the shafts') to 1e-9."""
+    d = quill_train(brake=True, carrier_frame_terms=True)
+    d["excitation"] = {"input_speed_rpm": 9000.0}
+    cfg = parse_train(d)
+    spec = build_train(cfg)
+    wc = 9000.0 * 2.0 * math.pi / 60.0 * 26.0 / 120.0
+    f = modal_analysis(spec.with_clearance_scale(0.0)).frequency_hz
+    ref = _hand_frequencies(cfg.planetary[0], True, carrier_speed=wc)
+    np.testing.assert_allclose(f, ref, rtol=1e-9, atol=0.0)
+    assert np.max(np.abs(ref - _hand_frequencies(cfg.planetary[0], True))) > 5.0  # the terms matter here (Hz)
 
 
 @pytest.mark.parametrize("brake", [False, True])
