@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -105,8 +106,10 @@ def _energy_columns(spec, helices) -> dict[str, list[str]]:
     if "planetary" not in spec.info:
         return {h: [h] for h in helices}
     stage = spec.info["planetary"]["stage"]
-    return {f"{stage} {path}-planet": [h for h in helices if h.startswith(f"{stage}.{path}-")]
-            for path in ("sun", "ring")}
+    out = {h: [h] for h in helices if not h.startswith(f"{stage}.")}  # the shafts' helices beside a stage
+    out.update({f"{stage} {path}-planet": [h for h in helices if h.startswith(f"{stage}.{path}-")]
+                for path in ("sun", "ring")})
+    return out
 
 
 def _speed_range(rpm) -> tuple[float, float]:
@@ -325,7 +328,7 @@ def speed_sweep(
         _save(res.plot_bearing_order_map(name), output / f"bearing_order_map_{_file_part(name)}")
     for m in res.meshes:
         kv = ds.kv_mesh.sel(direction="up", mesh=m)
-        if "iso_kv" not in ds:
+        if "iso_kv" not in ds or math.isnan(float(ds.iso_n_E1.sel(mesh=m))):  # no ISO K_v (a stage mesh: NaN)
             out.print(f"mesh {m}: largest K_v {float(kv.max()):.4g} at {res.peak_speed(m):.0f} rpm", soft_wrap=True)
             continue
         iso = ds.iso_kv.sel(mesh=m)

@@ -175,11 +175,11 @@ def stiffness_report(spec: DynamicsSpec) -> dict[str, list[tuple[str, float, str
         degrees, ISO stiffness per unit face width in N/(mm um), mesh stiffness per helix in N/m,
         times in s; ``_line<i>`` keys are the i-th helix of the mesh.
     """
-    if "planetary" in spec.info:
+    meshes = {k: v for k, v in spec.info["meshes"].items() if not isinstance(v, tuple)}  # a stage's meshes: tuples
+    if "planetary" in spec.info and not meshes:
         raise ConfigError([f"train '{spec.name}' is a planetary stage: the ISO 6336 stiffness report covers "
                            "parallel-axis meshes; a stage's mean mesh stiffnesses are given "
                            f"(planetary.{spec.info['planetary']['stage']}.meshes, docs/planetary.md)"])
-    meshes = spec.info["meshes"]
     out: dict[str, list] = {}
     for name, rec in meshes.items():
         tag = "" if len(meshes) == 1 else f": {name}"

@@ -44,12 +44,15 @@ def order_lines(run, spec, mesh_harmonics: int = 3) -> list[tuple[str, str, floa
     Kinds: ``mesh`` (name ``<mesh> x<k>``), ``shaft``, ``cage``, ``ball_pass_outer``, ``ball_pass_inner``
     (name ``<bearing> FTF`` ...).
     """
-    if "planetary" in spec.info:
-        return _planetary_lines(spec, mesh_harmonics, run.train.planetary[0])
+    stage = _planetary_lines(spec, mesh_harmonics, run.train.planetary[0]) if "planetary" in spec.info else []
+    if not run.train.shafts:
+        return stage
     speed = spec.info["shaft_speed"]
     shaft_of = run.train.station_shaft()
     lines = []
     for name, rec in spec.info["meshes"].items():
+        if isinstance(rec, tuple):  # a stage's mesh (its lines are the stage's)
+            continue
         s_d = speed[shaft_of[run.train.gear(rec.spec.driver[0]).station]]
         for k in range(1, mesh_harmonics + 1):
             lines.append((f"{name} x{k}", "mesh", k * rec.geometry.z1 * s_d))
@@ -65,7 +68,7 @@ def order_lines(run, spec, mesh_harmonics: int = 3) -> list[tuple[str, str, floa
         o = bearing_orders(geom)
         lines += [(f"{name} FTF", "cage", o.cage * s), (f"{name} BPFO", "ball_pass_outer", o.ball_pass_outer * s),
                   (f"{name} BPFI", "ball_pass_inner", o.ball_pass_inner * s)]
-    return lines
+    return stage + lines
 
 
 def _planetary_lines(spec, mesh_harmonics: int, stage) -> list[tuple[str, str, float]]:

@@ -31,6 +31,8 @@ def planet_paths(spec, meshes: list[str]) -> tuple[list[str], dict[str, list[int
     planets: list[str] = []
     where: dict[tuple[str, str], int] = {}
     for k, m in enumerate(meshes):
+        if not m.startswith(f"{stage}.") or "-" not in m:  # a shaft mesh of a train with a stage beside shafts
+            continue
         body, planet = m.rsplit("-", 1)
         member = body.removeprefix(f"{stage}.")
         if member in PATHS:

@@ -347,9 +347,23 @@ def _iso(run, spec, meshes: list[str], rpm: np.ndarray, accuracy: GearAccuracy |
     """ISO 6336-1 method B K_v of every mesh at input speeds ``rpm``: variables (rpm, mesh) and (mesh), and the
     dataset attributes that record the accuracy, material and K_A used. A planetary stage's meshes carry no ISO
     gear geometry (they are given by base radii and stiffnesses): no ISO variables, the reason in the attributes."""
-    if "planetary" in spec.info:
-        return {}, {"iso_not_computed": "a planetary stage's meshes are given by base radii and mesh stiffnesses, "
-                                        "without the ISO 6336 gear geometry method B needs"}
+    stage_note = {"iso_not_computed": "a planetary stage's meshes are given by base radii and mesh stiffnesses, "
+                                      "without the ISO 6336 gear geometry method B needs"}
+    parallel = [m for m in meshes if not isinstance(spec.info["meshes"][m], tuple)]  # a stage's meshes: tuples
+    if not parallel:
+        return {}, stage_note
+    if len(parallel) < len(meshes):  # a stage beside shafts: ISO K_v of the parallel-axis meshes, NaN on the stage's
+        data, attrs = _iso(run, spec, parallel, rpm, accuracy, application_factor)
+        at = [meshes.index(m) for m in parallel]
+        for name, (dims, values, va) in data.items():
+            ax = dims.index("mesh")
+            shape = list(values.shape)
+            shape[ax] = len(meshes)
+            full = (np.full(shape, "", dtype=values.dtype) if values.dtype.kind == "U" else
+                    np.full(shape, -1, dtype=values.dtype) if values.dtype.kind == "i" else np.full(shape, np.nan))
+            np.moveaxis(full, ax, 0)[at] = np.moveaxis(values, ax, 0)
+            data[name] = (dims, full, va)
+        return data, {**attrs, "iso_not_computed": stage_note["iso_not_computed"] + " (NaN, -1 or '' on those meshes)"}
     speed = spec.info["shaft_speed"]
     shaft_of = run.train.station_shaft()
     t_in = spec.info.get("input_torque")
