@@ -46,7 +46,7 @@ demo: $(STAMP)
 
 ## test: create .venv if needed, install, run the fast test suite (< 10 min on 2 cores)
 test: $(STAMP) chromium
-	HERRINGBONE_VALIDATION=out/validation/checks.json $(PY) -m pytest -q
+	HERRINGBONE_VALIDATION=out/validation/checks.json $(PY) -m pytest -q --durations=15
 
 ## test-slow: the long checks only
 test-slow: $(STAMP)

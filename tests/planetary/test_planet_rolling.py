@@ -292,6 +292,7 @@ def test_pin_error_moves_the_pin():
                                _hand_force(np.array([0.0, -3e-6]), KN, 0.0, 1.5, 9), rtol=1e-12, atol=1e-9)
 
 
+@pytest.mark.slow  # compiles the RK4 loop of this family set (about 40 s cold); the kernel's forces are checked fast
 def test_short_simulation_runs_and_reports_the_planet_bearings():
     """Ten mesh periods from the static state: finite, every planet bearing reported by name, its mean reaction
     about the static 2 F cos(alpha) (the stiffness wave and TE make it fluctuate by a few per cent)."""
