@@ -1,0 +1,89 @@
+"""The batched train kernel of a planetary stage against states stored before its speed-up (issue 15).
+
+Sources of truth:
+
+* ``tests/reference/planetary_kernel_reference.npz``, written by
+  ``tests/reference/make_planetary_kernel_reference.py`` on commit 1e7d644 (before the dedicated kernel of the
+  ``planet_bearing`` family, when the planet bearings ran through the helical mesh family's compiled
+  functions): six excitation periods of the ``planetary`` and ``planetary-spur`` presets from their static
+  equilibria at three frequency ratios. The faster kernel may order its operations differently, so the states
+  must agree to round-off (1e-12 of the largest state entry of the point), not bit for bit;
+* the NumPy forces of the element families and the linear table (:meth:`DynamicsSpec.dynamic_force`, a second
+  implementation) for the compiled right-hand side, on random states of a stage with planet pin errors and
+  bearing stiffnesses that differ per point.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import numpy as np
+import pytest
+
+from herringbone.config.train import load_train, parse_train
+from herringbone.model.train import build_train
+from herringbone.systems.train_batch import train_batch
+
+REF_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "reference")
+sys.path.insert(0, REF_DIR)
+from make_planetary_kernel_reference import PRESETS, RATIOS, equilibrium, key, simulate  # noqa: E402
+
+RTOL = 1e-12
+
+
+@pytest.fixture(scope="module")
+def ref():
+    return dict(np.load(os.path.join(REF_DIR, "planetary_kernel_reference.npz")))
+
+
+def _assert_states_close(got, want, what):
+    """Each point's state (..., 2 n, P) to RTOL of its largest entry in the reference."""
+    scale = np.abs(want).max(axis=tuple(range(want.ndim - 1)))  # (P,)
+    err = np.abs(got - want).max(axis=tuple(range(want.ndim - 1))) / scale
+    assert np.all(err <= RTOL), f"{what}: relative deviation {err} from the stored states"
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_batch_reproduces_the_stored_states(ref, preset):
+    """Three points through the batched kernel: the six per-period records equal the stored ones to 1e-12."""
+    k = key(preset)
+    y0 = ref[f"{k}_y0"]
+    # the model and preset must be those of the reference (else the file is stale, not the kernel wrong)
+    np.testing.assert_allclose(equilibrium(preset), y0, rtol=0, atol=1e-10 * np.abs(y0).max(),
+                               err_msg=f"the static equilibrium of '{preset}' changed since the reference")
+    np.testing.assert_array_equal(ref[f"{k}_ratios"], RATIOS)
+    rec = simulate(preset, y0)
+    _assert_states_close(rec, ref[f"{k}_records"], preset)
+    n = y0.shape[0] // 2
+    assert np.abs(rec[-1, :n] - y0[:n, None]).max() > 1e-2 * np.abs(y0[:n]).max()  # the points did move
+
+
+def test_single_point_reproduces_the_stored_states(ref):
+    """One point (the kernel's variant without point loops): the stored column of its frequency ratio."""
+    k = key(PRESETS[0])
+    rec = simulate(PRESETS[0], ref[f"{k}_y0"], ratios=RATIOS[1:2])
+    _assert_states_close(rec, ref[f"{k}_records"][..., 1:2], "single point")
+
+
+def test_kernel_rhs_with_pin_errors_equals_numpy_forces():
+    """The compiled right-hand side against M^-1 (f - K q - C v - family forces) on random states, for three
+    points of the ``planetary`` preset that differ in their planet pin errors and bearing stiffness."""
+    base = load_train("planetary").model_dump()
+    st = base["planetary"][0]
+    specs = []
+    for errors, k_b in (([(0.0, 0.0)] * 3, 5e8), ([(5.0, -3.0), (0.0, 8.0), (-2.0, 0.0)], 2e8),
+                        ([(-4.0, 1.0), (3.0, 0.0), (0.0, -6.0)], 9e8)):
+        planets = {**st["planets"], "bearing_N_per_m": k_b}
+        specs.append(build_train(parse_train({**base, "planetary": [{**st, "pin_errors_um": errors,
+                                                                      "planets": planets}]})))
+    batch = train_batch(specs)
+    n = specs[0].n_dof
+    y = np.random.default_rng(1515).normal(scale=6.0, size=(2 * n, len(specs)))
+    for psi in (0.0, 0.8, 4.1):
+        got = batch.rhs(psi, y)
+        for p, spec in enumerate(specs):
+            q, v = y[:n, p:p + 1], y[n:, p:p + 1]
+            a = (spec.external_force(np.array([psi])) - spec.dynamic_force(np.array([psi]), q, v))[:, 0] / spec.mass
+            np.testing.assert_array_equal(got[:n, p], v[:, 0])
+            np.testing.assert_allclose(got[n:, p], a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
