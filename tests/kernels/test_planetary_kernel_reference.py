@@ -87,3 +87,18 @@ def test_kernel_rhs_with_pin_errors_equals_numpy_forces():
             a = (spec.external_force(np.array([psi])) - spec.dynamic_force(np.array([psi]), q, v))[:, 0] / spec.mass
             np.testing.assert_array_equal(got[:n, p], v[:, 0])
             np.testing.assert_allclose(got[n:, p], a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+
+
+@pytest.mark.parametrize("field", ["b", "te_amp", "kap_a"])
+def test_pack_refuses_nonlinear_bearing_elements(field):
+    """The planet bearing kernel integrates linear springs only: a backlash, TE or stiffness harmonic is refused
+    by name, not dropped."""
+    from herringbone.model.elements import planet_bearing_kernel
+
+    block = build_train(load_train("planetary-spur")).families["planet_bearing"]
+    planet_bearing_kernel.pack([block])  # the preset's bearings pass
+    arr = np.array(block.per_point[field] if field != "kap_a" else np.zeros((len(block), 1)))
+    arr[(0,) * arr.ndim] = 1.0
+    bad = block.with_per_point(**{field: arr})
+    with pytest.raises(ValueError, match="planet bearing elements are linear springs"):
+        planet_bearing_kernel.pack([bad])

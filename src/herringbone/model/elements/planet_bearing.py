@@ -14,8 +14,8 @@ elements for a given family:
 * the planet bearings are this family, ``planet_bearing``: a linear spring between a planet and the
   pin the carrier's rotation moves, i.e. on three bodies' DOFs (the carrier's rotation among them),
   which the linear element table (two DOFs per element) cannot carry. It is a line element without
-  backlash, stiffness wave or error, integrated by the same compiled functions
-  (:mod:`.planet_bearing_kernel`).
+  backlash, stiffness wave or error: its NumPy laws are the helical mesh family's, its compiled functions
+  (:mod:`.planet_bearing_kernel`) those of a linear spring over the element's used slots only.
 
 Coordinates (docs/planetary.md), in the carrier frame, as Lin and Parker (1999, J. Vib. Acoust.
 121:316-321): sun, ring and carrier with x, y and theta, planet n at the angle psi_n with x, y (along
@@ -143,7 +143,8 @@ def build(elements: list[LineElement], topology, k_ref: float, c_ref: float, len
     )
 
 
-# The static and dynamic laws of the bearings are those of the helical mesh family (general in G).
+# The static and dynamic NumPy laws of the bearings are those of the helical mesh family (general in G); the compiled
+# kernel (planet_bearing_kernel) is their linear special case.
 deflections = helical_mesh.deflections
 static_force = helical_mesh.static_force
 static_tangent = helical_mesh.static_tangent
