@@ -13,14 +13,18 @@ steps per timing:
 
 * before: the flat ``paper`` configuration through the 24-DOF kernel (``GearBatch.advance``);
 * after: the same configuration through the train kernel (``TrainBatch.advance``);
-* after: the ``two-stage`` preset (50 DOF, 4 helices, 6 bearings) through the train kernel.
+* after: the ``two-stage`` preset (50 DOF, 4 helices, 6 bearings) through the train kernel;
+* after: the ``planetary`` preset (23 DOF: a herringbone stage with three planets, 12 helices and 6 planet
+  bearing elements) through the train kernel, compared with the paper preset per degree of freedom
+  (point-steps per second times DOFs; issue 15's target: >= 0.5).
 
-The timings are interleaved (before, paper, two-stage, before, ...) ``--repeats`` times, so that
+The timings are interleaved (before, paper, two-stage, planetary, before, ...) ``--repeats`` times, so that
 the load of a shared machine affects every case alike; printed are the machine, the load
 (``uptime``) before and after, the inputs, the best and the median point-steps per second of each
 case by the wall clock and per second of process CPU time, the first call of each (compilation or
-numba's cache, excluded), the ratios after / before, and how closely the two kernels' final states
-agree (the multiset of each point's state values, since the two order the DOFs differently).
+numba's cache, excluded), the ratios after / before, two-stage / paper and planetary / paper per DOF,
+and how closely the two kernels' final states agree (the multiset of each point's state values, since
+the two order the DOFs differently).
 Run from the repository root::
 
     .venv/bin/python benchmarks/bench_train.py [--points 256] [--periods 40] [--repeats 5] [--json out.json]

@@ -102,3 +102,37 @@ def test_pack_refuses_nonlinear_bearing_elements(field):
     bad = block.with_per_point(**{field: arr})
     with pytest.raises(ValueError, match="planet bearing elements are linear springs"):
         planet_bearing_kernel.pack([bad])
+
+
+def test_points_of_different_geometry_keep_their_single_point_bits():
+    """Points whose line-element coefficients G differ (the sun's pressure angle): the helices whose G is not the
+    same at every point of the block take the per-point slot loops, the ring-planet helices (a G independent of
+    that angle) the scalar one; each point's trajectory must be bit-identical to the point run alone (a batch of
+    one, where every G is uniform), since both paths do the same operations in the same order."""
+    from herringbone.config.run import load_run
+    from herringbone.systems.train_statics import static_equilibrium
+
+    run = load_run("planetary")
+    specs = [run.with_values({"planetary.stage1.meshes.sun_pressure_angle_deg": a,
+                              "excitation.frequency_ratio": w}).spec() for a, w in ((21.8802, 1.1), (20.5, 1.3),
+                                                                                    (23.0, 0.9))]
+    mesh = specs[0].families["helical_mesh"]
+    g = np.stack([s.families["helical_mesh"].per_point["g"] for s in specs])  # (P, H, 8)
+    sun = [k for k, name in enumerate(mesh.names) if ".sun-" in name]
+    assert sun and all(np.any(g[1:, k] != g[0, k]) for k in sun)  # the per-point path is taken
+    assert all(np.array_equal(g[1:, k], g[:1, k].repeat(2, 0)) for k in range(len(mesh.names)) if k not in sun)
+    y0 = np.tile(static_equilibrium(specs[0]).state[:, None], (1, 3))
+    n = specs[0].n_dof
+    y0[n:, :] += 0.05 * np.cos(np.arange(3 * n)).reshape(n, 3)  # a kick: meshes through their backlash
+
+    def run_(batch, y):
+        y = np.ascontiguousarray(y.copy())
+        out = np.empty((4, y.shape[0], y.shape[1]))
+        d = np.full(y.shape[1], -1, dtype=np.int64)
+        batch.advance(y, 0, 4 * 64, 64, out, 0, 64, d)
+        assert (d < 0).all()
+        return out
+
+    out = run_(train_batch(specs), y0)
+    for p in range(3):
+        assert np.array_equal(run_(train_batch([specs[p]]), y0[:, p:p + 1])[..., 0], out[..., p]), p

@@ -7,10 +7,14 @@ The arithmetic is that of the single kernel it replaced (kernels/train_rk4.py, r
 A measured TE curve (model/te_curve.py) adds, per helix, harmonics a_k cos(k th) + b_k sin(k th) of its own
 angle th = rho psi (one more phase rate per helix, present only when some helix has a curve); without
 curves that series has no terms and every other operation is unchanged.
+A helix whose G is the same number at every point of a block (a sweep of one geometry) is accumulated with
+scalar coefficients, its eight slots in one pass over the points (issue 15: a planetary stage has twelve
+helices); the operations and their order are those of the per-point slot loops, so no point's bits change.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -24,6 +28,7 @@ __all__ = ["FIELDS", "pack", "block_local", "n_rates", "rates", "levels", "fill"
 
 #: dof (H, 8) int64, g (H, 8, P), kap0 (H, P), kap_a, kap_b (H, L, P), c, b, te_amp, e0 (H, P),
 #: te_phase (H,), contact_only (H,) int64, freq_ratio (H,), te_a, te_b (H, K, P), te_rate (H,).
+#: (:func:`block_local` appends guni (H,) bool and gs (H, 8): :func:`uniform_coefficients`.)
 FIELDS = ("dof", "g", "kap0", "kap_a", "kap_b", "c", "b", "te_amp", "e0", "te_phase", "contact_only", "freq_ratio",
           "te_a", "te_b", "te_rate")
 
@@ -40,10 +45,33 @@ def pack(blocks: Sequence[FamilyBlock]) -> tuple:
 
 
 @njit(cache=True)
+def uniform_coefficients(g, p0, nb):
+    """Of each helix h, whether its G entries g[h, k, p] (H, 8, P) are the same number, bit for bit (the sign of
+    a zero included), at every point p0..p0+nb-1, (H,) bool, and those of point p0, (H, 8).
+
+    A helix with a uniform G is accumulated with scalar coefficients: the same numbers in the same operations
+    (a frequency or load sweep of one geometry), without loading G per point."""
+    nh, ns = g.shape[0], g.shape[1]
+    guni = np.ones(nh, dtype=np.bool_)
+    gs = np.empty((nh, ns))
+    for h in range(nh):
+        for k in range(ns):
+            a = g[h, k, p0]
+            gs[h, k] = a
+            for p in range(p0 + 1, p0 + nb):
+                x = g[h, k, p]
+                if x != a or math.copysign(1.0, x) != math.copysign(1.0, a):
+                    guni[h] = False
+    return guni, gs
+
+
+@njit(cache=True)
 def block_local(p0, nb, mesh, glob):
-    """Block-local copies (points p0..p0+nb-1), plus cos and sin of the TE phases, e omega, and the TE
-    curves' a_k, b_k and their rate amplitudes k rho omega a_k, k rho omega b_k."""
+    """Block-local copies (points p0..p0+nb-1), plus cos and sin of the TE phases, e omega, the TE
+    curves' a_k, b_k and their rate amplitudes k rho omega a_k, k rho omega b_k, and the helices whose G is
+    the same at every point of the block with that G (:func:`uniform_coefficients`)."""
     omega = glob[3]
+    guni, gs = uniform_coefficients(mesh[1], p0, nb)
     te_amp = cols(mesh[7], p0, nb)
     teo = np.empty_like(te_amp)  # e omega (the TE rate amplitude before the frequency ratio)
     for h in range(te_amp.shape[0]):
@@ -61,7 +89,8 @@ def block_local(p0, nb, mesh, glob):
                 tbw[h, k, p] = kw * te_b[h, k, p]
     return (mesh[0], cols(mesh[1], p0, nb), cols(mesh[2], p0, nb), cols(mesh[3], p0, nb), cols(mesh[4], p0, nb),
             cols(mesh[5], p0, nb), cols(mesh[6], p0, nb), te_amp, cols(mesh[8], p0, nb),
-            mesh[9], mesh[10], mesh[11], np.cos(mesh[9]), np.sin(mesh[9]), teo, te_a, te_b, taw, tbw, mesh[14])
+            mesh[9], mesh[10], mesh[11], np.cos(mesh[9]), np.sin(mesh[9]), teo, te_a, te_b, taw, tbw, mesh[14],
+            guni, gs)
 
 
 @njit(cache=True)
@@ -95,7 +124,7 @@ def fill(nb, lv, cc, cs, r0, mesh, lev):
     -e r omega cos(r psi + phi) - sum_k k rho omega (b_k cos k th - a_k sin k th), th = rho psi."""
     kap, tev = lev
     (dof, g, kap0, kap_a, kap_b, c, b, te_amp, e0, te_phase, contact_only, freq_ratio, cph, sph, teo,
-     te_a, te_b, taw, tbw, te_rate) = mesh
+     te_a, te_b, taw, tbw, te_rate, guni, gs) = mesh
     nh = dof.shape[0]
     nharm = kap_a.shape[1]
     nte = te_a.shape[1]
@@ -130,18 +159,45 @@ def fill(nb, lv, cc, cs, r0, mesh, lev):
 
 @njit(inline="always", cache=True, fastmath=FASTMATH)
 def accumulate(nb, Y, si, n, acc, t1, t2, lv, mesh, lev):
-    """acc -= G^T (kappa g(delta) + c delta') of every helix; t1, t2 (nb,) scratch."""
+    """acc -= G^T (kappa g(delta) + c delta') of every helix; t1, t2 (nb,) scratch.
+
+    delta = (((e + g_0 q_0) + g_1 q_1) + ...) + g_7 q_7 (e the TE term of the level), delta' alike; for a helix
+    with a uniform G (:func:`uniform_coefficients`) in one pass over the points with scalar g_k, else slot by
+    slot with g_k per point: the same operations in the same order either way."""
     kap, tev = lev
-    dof, g, contact_only, b, c = mesh[0], mesh[1], mesh[10], mesh[6], mesh[5]
+    dof, g, contact_only, b, c, guni, gs = mesh[0], mesh[1], mesh[10], mesh[6], mesh[5], mesh[20], mesh[21]
     for h in range(dof.shape[0]):
-        for p in range(nb):
-            t1[p] = tev[lv, 0, h, p]
-            t2[p] = tev[lv, 1, h, p]
-        for k in range(8):
-            d = dof[h, k]
+        if guni[h]:
+            d0, d1, d2, d3 = dof[h, 0], dof[h, 1], dof[h, 2], dof[h, 3]
+            d4, d5, d6, d7 = dof[h, 4], dof[h, 5], dof[h, 6], dof[h, 7]
+            g0, g1, g2, g3 = gs[h, 0], gs[h, 1], gs[h, 2], gs[h, 3]
+            g4, g5, g6, g7 = gs[h, 4], gs[h, 5], gs[h, 6], gs[h, 7]
             for p in range(nb):
-                t1[p] += g[h, k, p] * Y[si, d, p]
-                t2[p] += g[h, k, p] * Y[si, n + d, p]
+                delta = tev[lv, 0, h, p] + g0 * Y[si, d0, p]
+                delta = delta + g1 * Y[si, d1, p]
+                delta = delta + g2 * Y[si, d2, p]
+                delta = delta + g3 * Y[si, d3, p]
+                delta = delta + g4 * Y[si, d4, p]
+                delta = delta + g5 * Y[si, d5, p]
+                delta = delta + g6 * Y[si, d6, p]
+                t1[p] = delta + g7 * Y[si, d7, p]
+                vel = tev[lv, 1, h, p] + g0 * Y[si, n + d0, p]
+                vel = vel + g1 * Y[si, n + d1, p]
+                vel = vel + g2 * Y[si, n + d2, p]
+                vel = vel + g3 * Y[si, n + d3, p]
+                vel = vel + g4 * Y[si, n + d4, p]
+                vel = vel + g5 * Y[si, n + d5, p]
+                vel = vel + g6 * Y[si, n + d6, p]
+                t2[p] = vel + g7 * Y[si, n + d7, p]
+        else:
+            for p in range(nb):
+                t1[p] = tev[lv, 0, h, p]
+                t2[p] = tev[lv, 1, h, p]
+            for k in range(8):
+                d = dof[h, k]
+                for p in range(nb):
+                    t1[p] += g[h, k, p] * Y[si, d, p]
+                    t2[p] += g[h, k, p] * Y[si, n + d, p]
         if contact_only[h] != 0:
             for p in range(nb):
                 delta = t1[p]
@@ -161,10 +217,17 @@ def accumulate(nb, Y, si, n, acc, t1, t2, lv, mesh, lev):
                 cl = delta if delta > lo else lo
                 cl = cl if cl < bm else bm
                 t1[p] = kap[lv, h, p] * (delta - cl) + c[h, p] * t2[p]
-        for k in range(8):
-            d = dof[h, k]
-            for p in range(nb):
-                acc[d, p] -= g[h, k, p] * t1[p]
+        if guni[h]:
+            for k in range(8):
+                d = dof[h, k]
+                gk = gs[h, k]
+                for p in range(nb):
+                    acc[d, p] -= gk * t1[p]
+        else:
+            for k in range(8):
+                d = dof[h, k]
+                for p in range(nb):
+                    acc[d, p] -= g[h, k, p] * t1[p]
 
 
 def packed_transmission_error(mesh: tuple, psi) -> np.ndarray:

@@ -42,9 +42,9 @@ def pack(blocks: Sequence[FamilyBlock]) -> tuple:
     """
     packed = _mesh_pack(blocks)
     f = dict(zip(FIELDS, packed))
-    for name, arr in (("half backlash", f["b"]), ("stiffness harmonics", f["kap_a"]), ("stiffness harmonics", f["kap_b"]),
-                      ("TE amplitude", f["te_amp"]), ("TE curve", f["te_a"]), ("TE curve", f["te_b"]),
-                      ("contact-only damping", f["contact_only"])):
+    for name, arr in (("half backlash", f["b"]), ("stiffness harmonics", f["kap_a"]),
+                      ("stiffness harmonics", f["kap_b"]), ("TE amplitude", f["te_amp"]), ("TE curve", f["te_a"]),
+                      ("TE curve", f["te_b"]), ("contact-only damping", f["contact_only"])):
         if np.any(arr != 0):
             raise ValueError(f"planet bearing elements are linear springs: a non-zero {name} cannot be integrated "
                              "by the planet bearing kernel")
