@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -66,17 +67,24 @@ def test_single_point_reproduces_the_stored_states(ref):
     _assert_states_close(rec, ref[f"{k}_records"][..., 1:2], "single point")
 
 
-def test_kernel_rhs_with_pin_errors_equals_numpy_forces():
+@pytest.mark.parametrize("contact_only", [False, True])
+def test_kernel_rhs_with_pin_errors_equals_numpy_forces(contact_only):
     """The compiled right-hand side against M^-1 (f - K q - C v - family forces) on random states, for three
-    points of the ``planetary`` preset that differ in their planet pin errors and bearing stiffness."""
+    points of the ``planetary`` preset that differ in their planet pin errors and bearing stiffness; also with
+    the meshes' damping acting in contact only (set on the element block: no planetary option asks for it yet,
+    but the kernel's paired helices have that branch)."""
     base = load_train("planetary").model_dump()
     st = base["planetary"][0]
     specs = []
     for errors, k_b in (([(0.0, 0.0)] * 3, 5e8), ([(5.0, -3.0), (0.0, 8.0), (-2.0, 0.0)], 2e8),
                         ([(-4.0, 1.0), (3.0, 0.0), (0.0, -6.0)], 9e8)):
         planets = {**st["planets"], "bearing_N_per_m": k_b}
-        specs.append(build_train(parse_train({**base, "planetary": [{**st, "pin_errors_um": errors,
-                                                                      "planets": planets}]})))
+        spec = build_train(parse_train({**base, "planetary": [{**st, "pin_errors_um": errors, "planets": planets}]}))
+        if contact_only:
+            mesh = spec.families["helical_mesh"]
+            mesh = replace(mesh, shared={**mesh.shared, "contact_only": np.ones(len(mesh), dtype=bool)})
+            spec = replace(spec, families={**spec.families, "helical_mesh": mesh})
+        specs.append(spec)
     batch = train_batch(specs)
     n = specs[0].n_dof
     y = np.random.default_rng(1515).normal(scale=6.0, size=(2 * n, len(specs)))
