@@ -2,7 +2,7 @@
 
 The paper configuration as a train (frozen cage, 0.2 um transmission error), frequency x mesh
 damping. Both runs evaluate the same points with the same settings
-(`herringbone.distributed.evaluate.evaluate_points`, the train kernel):
+(`herringbone.distributed.evaluate.specs_on_grid` and `evaluate_points`, the train kernel):
 the distributed run through `run_map` (a LocalCluster of 2 single-threaded worker processes on
 loopback, chunks written to a Zarr store), the in-process run as one batched evaluation per
 chunk of 512 points with numba's threads on both cores. Prints the machine, the inputs, both
@@ -36,7 +36,7 @@ def main() -> None:
     args = ap.parse_args()
 
     from herringbone.config.run import load_run
-    from herringbone.distributed.evaluate import MapSettings, configs_on_grid, evaluate_points
+    from herringbone.distributed.evaluate import MapSettings, evaluate_points, specs_on_grid
     from herringbone.distributed.map import MapSpec, run_map
     from herringbone.systems.train_statics import static_equilibrium
 
@@ -50,7 +50,7 @@ def main() -> None:
     xp, yp = (par.paths for par in spec.parameters())  # the configuration paths run_map varies
 
     # warm-up of this process (compile or cache load)
-    small = configs_on_grid(cfg, xp, yp, spec.grid()[:8])
+    small = specs_on_grid(cfg, xp, yp, spec.grid()[:8])
     evaluate_points(small, MapSettings(args.steps_per_period, 2, 4, 10, 16))
 
     tmp = Path(tempfile.mkdtemp())
@@ -62,8 +62,8 @@ def main() -> None:
         guess = static_equilibrium(cfg.spec()).q  # as compute_chunk: the base point's, for every point
         t0 = time.perf_counter()
         for start in range(0, n_points, 512):
-            cfgs = configs_on_grid(cfg, xp, yp, grid[start:start + 512])
-            evaluate_points(cfgs, settings, guess=guess)
+            specs = specs_on_grid(cfg, xp, yp, grid[start:start + 512])  # as compute_chunk
+            evaluate_points(specs, settings, guess=guess)
         t_in = time.perf_counter() - t0
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

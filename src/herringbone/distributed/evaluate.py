@@ -22,8 +22,10 @@ from ..analysis.pipeline import (Collector, PipelineSettings, ROLLING_FAMILIES, 
                                  evaluate_batch, helix_names, mesh_observables, static_start)
 from ..config.run import as_run_config
 from ..errors import ConfigError
+from ..model.spec import DynamicsSpec
 
-__all__ = ["MapSettings", "evaluate_points", "map_outputs", "REGIME_CODES", "CONTACT_CODES", "configs_on_grid"]
+__all__ = ["MapSettings", "evaluate_points", "map_outputs", "REGIME_CODES", "CONTACT_CODES", "configs_on_grid",
+           "specs_on_grid"]
 
 #: Motion class codes stored in a map.
 REGIME_CODES = {"unresolved": 0, "periodic": 1, "quasi-periodic": 2, "chaotic": 3}
@@ -122,7 +124,7 @@ def evaluate_points(configs: list, settings: MapSettings, guess: np.ndarray | No
 
     Parameters
     ----------
-    configs : list of RunConfig (or HerringboneConfig, TrainConfig)
+    configs : list of RunConfig (or HerringboneConfig, TrainConfig, or their DynamicsSpec)
         Points of one train (they share the phase structure of the excitation).
     settings : MapSettings
     guess : ndarray (n_dof,), optional
@@ -131,7 +133,7 @@ def evaluate_points(configs: list, settings: MapSettings, guess: np.ndarray | No
     """
     from ..systems.train_batch import train_batch
 
-    specs = [as_run_config(c).spec() for c in configs]
+    specs = [c if isinstance(c, DynamicsSpec) else as_run_config(c).spec() for c in configs]
     k = len(specs)
     batch = train_batch(specs)
     helices = helix_names(specs[0])
@@ -170,6 +172,31 @@ def evaluate_points(configs: list, settings: MapSettings, guess: np.ndarray | No
         out["mean_mesh_force"][p], out["rms_mesh_force"][p] = mean_f * scale, rms_f * scale
         out["rms_bearing_force"][p] = forces.mean_rms(forces.fb, p)[1] * scale
     return out
+
+
+FREQUENCY_PATH = "excitation.frequency_ratio"
+
+
+def specs_on_grid(config, x_paths, y_paths, xy: np.ndarray) -> list:
+    """The DynamicsSpec of every (x, y) pair (rows of ``xy``): as ``[c.spec() for c in configs_on_grid(...)]``, to
+    the last bit, but with one configuration and spec build per value of the other axis when one axis is the
+    excitation frequency alone (``excitation.frequency_ratio``): the points of that value then differ only in
+    omega_e (:meth:`~herringbone.model.spec.DynamicsSpec.at_excitation`). The frequencies are validated by the
+    configuration for the smallest and the largest of each value (the field's range check)."""
+    run = as_run_config(config)
+    xy = np.asarray(xy, dtype=float)
+    axes = [tuple(x_paths), tuple(y_paths)]
+    if (FREQUENCY_PATH,) not in axes or axes[0] == axes[1] or len(xy) == 0:
+        return [c.spec() for c in configs_on_grid(run, x_paths, y_paths, xy)]
+    f_col = axes.index((FREQUENCY_PATH,))
+    other = axes[1 - f_col]
+    base: dict[float, object] = {}
+    for v in np.unique(xy[:, 1 - f_col]):
+        f = xy[xy[:, 1 - f_col] == v, f_col]
+        lo, _ = (run.with_values({**{p: float(v) for p in other}, FREQUENCY_PATH: float(x)})  # both validated
+                 for x in (f.min(), f.max()))
+        base[float(v)] = lo.spec()
+    return [base[float(row[1 - f_col])].at_excitation(float(row[f_col])) for row in xy]
 
 
 def configs_on_grid(config, x_paths, y_paths, xy: np.ndarray) -> list:

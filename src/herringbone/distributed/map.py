@@ -37,7 +37,7 @@ from .. import __version__
 from ..config.run import RunConfig, as_run_config
 from ..errors import ConfigError, HerringboneError, OutputError
 from ..results.parameters import StudyParameter, resolve_parameter
-from .evaluate import MapSettings, configs_on_grid, evaluate_points
+from .evaluate import MapSettings, evaluate_points, specs_on_grid
 from .store import MapStore, MapStoreError, block_points
 
 __all__ = ["MapSpec", "MapResult", "TLSFiles", "run_map", "preflight", "map_run_size", "compute_chunk", "open_map",
@@ -243,9 +243,9 @@ def compute_chunk(spec: dict, chunk_id: int, threads: int | None = None) -> tupl
     ys = np.linspace(*spec["y_range"], spec["ny"])
     idx = block_points(spec["nx"], spec["ny"], spec["chunk"], chunk_id)
     xy = np.stack([xs[idx % spec["nx"]], ys[idx // spec["nx"]]], axis=1)
-    configs = configs_on_grid(config, spec["axes"]["x"]["paths"], spec["axes"]["y"]["paths"], xy)
+    specs = specs_on_grid(config, spec["axes"]["x"]["paths"], spec["axes"]["y"]["paths"], xy)
     guess = static_equilibrium(config.spec()).q  # the base point's, for every point
-    return chunk_id, evaluate_points(configs, MapSettings(**spec["settings"]), guess=guess)
+    return chunk_id, evaluate_points(specs, MapSettings(**spec["settings"]), guess=guess)
 
 
 def config_of(spec: dict) -> RunConfig:

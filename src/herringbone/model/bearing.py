@@ -45,6 +45,7 @@ __all__ = [
     "cage_angular_velocity", "ball_pass_angular_frequency", "ball_angles",
     "radial_offset_from_clearance", "bearing_force", "bearing_tangent_stiffness",
     "static_displacement", "linearised_stiffness",
+    "rolling_law",
 ]
 
 #: Load-deflection exponent of a ball (point contact), Q = K delta^1.5 (Eq. 20 corrected).
@@ -609,10 +610,19 @@ def bearing_force(x, y, angles, K_n: float, clearance: float, exponent: float = 
         [N]; the force acting on the node is its negative.
     """
     k, c_r, n = _check_law(K_n, clearance, exponent)
-    d, c, s = _deflections(x, y, angles, c_r)
-    q = k * np.maximum(d, 0.0) ** n
-    fx, fy = np.sum(q * c, axis=-1), np.sum(q * s, axis=-1)
+    fx, fy = rolling_law(x, y, _angles(angles), k, c_r, n)
     return (float(fx), float(fy)) if fx.ndim == 0 else (fx, fy)
+
+
+def rolling_law(x, y, angles, k, c_r, n):
+    """The law of :func:`bearing_force` without its argument checks, for callers that evaluate many bearings at
+    once: ``k`` and ``c_r`` may be arrays broadcasting against ``x[..., None]`` (e.g. one value per bearing),
+    ``angles`` (..., Z) finite. Returns (Fx, Fy) arrays of the broadcast shape without the Z axis."""
+    c, s = np.cos(angles), np.sin(angles)
+    xb, yb = np.asarray(x, dtype=float)[..., None], np.asarray(y, dtype=float)[..., None]
+    d = xb * c + yb * s - c_r
+    q = k * np.maximum(d, 0.0) ** n
+    return np.sum(q * c, axis=-1), np.sum(q * s, axis=-1)
 
 
 def bearing_tangent_stiffness(x, y, angles, K_n: float, clearance: float,

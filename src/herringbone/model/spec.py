@@ -139,11 +139,16 @@ class DynamicsSpec:
         return replace(self, families={n: FAMILIES[n].with_clearance_scale(b, s) for n, b in self.families.items()})
 
     def at_excitation(self, omega_e: float) -> "DynamicsSpec":
-        """The spec at the excitation frequency ``omega_e`` (omega_m / omega_n): ``omega`` and the static state of
-        every family whose statics depend on it (the family's ``at_excitation``: the carrier frame's speed)."""
-        fams = {n: (FAMILIES[n].at_excitation(b, omega_e) if hasattr(FAMILIES[n], "at_excitation") else b)
+        """The spec at the excitation frequency ``omega_e`` (omega_m / omega_n): ``omega``, ``scales.omega_m`` and
+        the static state of every family whose statics depend on it (the family's ``at_excitation``: the carrier
+        frame's speed, the journal bearings' shaft speeds). The arithmetic is the builder's (omega_m = omega_e
+        omega_n, omega = omega_m / omega_n), so the result equals the spec built with
+        ``excitation.frequency_ratio = omega_e`` to the last bit."""
+        omega_m = float(omega_e) * self.scales.omega_n
+        omega = omega_m / self.scales.omega_n
+        fams = {n: (FAMILIES[n].at_excitation(b, omega) if hasattr(FAMILIES[n], "at_excitation") else b)
                 for n, b in self.families.items()}
-        return replace(self, families=fams, omega=float(omega_e))
+        return replace(self, families=fams, omega=omega, scales=replace(self.scales, omega_m=omega_m))
 
     @property
     def has_clearance(self) -> bool:

@@ -45,7 +45,7 @@ from .base import FamilyBlock
 
 __all__ = ["FAMILY", "JournalBearing", "journal_bearing", "build", "build_from_config", "film_force",
            "static_force", "static_tangent", "with_clearance_scale", "observe", "force", "jacobian",
-           "observe_dynamic"]
+           "observe_dynamic", "at_excitation"]
 
 FAMILY = "journal_bearing"
 
@@ -216,6 +216,13 @@ def static_tangent(block: FamilyBlock, q: np.ndarray, n_dof: int) -> np.ndarray:
                  + 0.25 * math.pi * w * (h2 * rot + 2.0 * dh2 * np.outer(rot @ u, u)))
         J[np.ix_(d, d)] -= p["cj"][e] * dfilm / c
     return J
+
+
+def at_excitation(block: FamilyBlock, omega_e: float) -> FamilyBlock:
+    """The block at the excitation frequency ``omega_e``: the statics' shaft speeds and restraint scale (as
+    :func:`build`)."""
+    speed = block.shared["speed_ratio"] * float(omega_e)
+    return block.with_per_point(speed=speed, kn=block.per_point["cj"] * np.abs(speed))
 
 
 def with_clearance_scale(block: FamilyBlock, s: float) -> FamilyBlock:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bearing import bearing_force, bearing_tangent_stiffness
+from ..bearing import bearing_force, bearing_tangent_stiffness, rolling_law
 from .base import FamilyBlock
 
 __all__ = ["RollingBearing", "build_block", "static_force", "static_tangent", "with_clearance_scale", "observe"]
@@ -122,15 +122,22 @@ def element_angles_over(block: FamilyBlock, e: int, psi: np.ndarray) -> np.ndarr
 def dynamic_forces(block: FamilyBlock, psi: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Restoring forces (Fx, Fy) of every bearing at the phases ``psi`` (N,), shape (n, 2, N).
 
-    ``q`` (n_dof, N). Evaluated by :func:`herringbone.model.bearing.bearing_force` with the
-    rolling-element angles of :func:`element_angles_over`.
+    ``q`` (n_dof, N). Evaluated by the law of :func:`herringbone.model.bearing.bearing_force`
+    (:func:`~herringbone.model.bearing.rolling_law`, the bearings of one element count and exponent in one call)
+    with the rolling-element angles of :func:`element_angles_over`.
     """
     p, s = block.per_point, block.shared
-    out = np.zeros((len(block), 2, np.asarray(psi).shape[0]))
-    for e in range(len(block)):
-        ix, iy = block.dof[e]
-        out[e] = bearing_force(q[ix], q[iy], element_angles_over(block, e, psi), p["kn"][e], p["clear"][e],
-                               s["exp"][e])
+    psi = np.asarray(psi, dtype=float)
+    out = np.zeros((len(block), 2, psi.shape[0]))
+    groups: dict[tuple, list[int]] = {}
+    for e in range(len(block)):  # bearings with one element count and exponent are evaluated together
+        groups.setdefault((int(s["n_balls"][e]), float(s["exp"][e])), []).append(e)
+    for (_, n), idx in groups.items():
+        ix, iy = block.dof[idx, 0], block.dof[idx, 1]
+        angles = np.stack([element_angles_over(block, e, psi) for e in idx])  # (g, N, Z)
+        col = (slice(None), None, None)
+        fx, fy = rolling_law(q[ix], q[iy], angles, p["kn"][idx][col], p["clear"][idx][col], n)
+        out[idx, 0], out[idx, 1] = fx, fy
     return out
 
 
