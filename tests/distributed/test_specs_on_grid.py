@@ -83,3 +83,30 @@ def test_a_frequency_out_of_range_is_refused():
     run = load_run("paper")
     with pytest.raises(ConfigError, match="frequency_ratio"):
         specs_on_grid(run, F, ("mesh.damping_ratio",), np.array([[1.0, 0.05], [-1.0, 0.05]]))
+
+
+def test_force_statistics_of_grouped_points_equal_each_point_alone():
+    """The map's force statistics evaluate the points that share their family blocks together; every point's sums
+    equal those of its own spec's observe_dynamic on its own records (the definition), to the last bit."""
+    from herringbone.analysis.pipeline import ROLLING_FAMILIES
+    from herringbone.distributed.evaluate import _Forces
+    from herringbone.systems.train_batch import train_batch
+
+    run = load_run("two-stage", {"cage": "frozen"})
+    xy = np.array([[f, d] for d in (0.03, 0.06) for f in (0.8, 1.3, 2.0)])
+    specs = specs_on_grid(run, F, ("meshes.*.damping_ratio",), xy)
+    batch = train_batch(specs)
+    forces = _Forces(batch)
+    assert len(forces.groups) == 2  # one per damping value
+    rng = np.random.default_rng(5)
+    n = specs[0].n_dof
+    psi = rng.uniform(0.0, 30.0, 9)
+    Y = rng.normal(scale=20.0, size=(len(psi), 2 * n, len(specs)))
+    forces(psi, Y)
+    for p, spec in enumerate(specs):
+        out = spec.observe_dynamic(psi, np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T))
+        f = out["helical_mesh"]["mesh_force"]
+        assert np.array_equal(forces.fm[0, :, p], f.sum(axis=1)) and np.array_equal(forces.fm[1, :, p], (f * f).sum(axis=1))
+        b = np.hypot(*np.moveaxis(np.concatenate([out[k]["bearing_force"] for k in ROLLING_FAMILIES if k in out]), 1, 0))
+        assert np.array_equal(forces.fb[0, :, p], b.sum(axis=1)) and np.array_equal(forces.fb[1, :, p], (b * b).sum(axis=1))
+        assert np.abs(b).max() > 0.0

@@ -18,10 +18,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..analysis.classify import contact_regime
-from ..analysis.pipeline import (Collector, PipelineSettings, ROLLING_FAMILIES, bearing_names, dynamic_outputs,
+from ..analysis.pipeline import (Collector, PipelineSettings, ROLLING_FAMILIES, bearing_names,
                                  evaluate_batch, helix_names, mesh_observables, static_start)
 from ..config.run import as_run_config
 from ..errors import ConfigError
+from ..model.elements import FAMILIES, helical_mesh
 from ..model.spec import DynamicsSpec
 
 __all__ = ["MapSettings", "evaluate_points", "map_outputs", "REGIME_CODES", "CONTACT_CODES", "configs_on_grid",
@@ -89,7 +90,13 @@ _SETTING_BOUNDS = (
 
 
 class _Forces:
-    """Sums and sums of squares of the mesh force of every helix and the bearing force magnitudes, streamed."""
+    """Sums and sums of squares of the mesh force of every helix and the bearing force magnitudes, streamed.
+
+    Points that share their family blocks (the points of one value of a map's other axis,
+    :func:`specs_on_grid`) are evaluated together: their records side by side as one sample axis, each
+    sample with its point's omega_e (the mesh family's law takes omega per sample), the sums taken per point
+    over its own samples, so every point's numbers are those of evaluating it alone.
+    """
 
     def __init__(self, batch):
         self.batch = batch
@@ -98,21 +105,34 @@ class _Forces:
         self.fm = np.zeros((2, len(helix_names(spec)), P))  # (sum, sumsq), helix, point
         self.fb = np.zeros((2, len(bearing_names(spec)), P))
         self.n = 0
+        groups: dict[tuple, list[int]] = {}
+        for p, sp in enumerate(batch.specs):
+            key = tuple(id(sp.families.get(f)) for f in (helical_mesh.FAMILY, *ROLLING_FAMILIES))
+            groups.setdefault(key, []).append(p)
+        self.groups = [np.array(g) for g in groups.values()]
 
     def __call__(self, psi, Y):
-        for p, spec in enumerate(self.batch.specs):
-            n = spec.n_dof
-            q, v = np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T)
-            out = dynamic_outputs(spec, psi, q, v)
-            f = out["helical_mesh"]["mesh_force"]  # (n_helix, N)
-            self.fm[0, :, p] += f.sum(axis=1)
-            self.fm[1, :, p] += (f * f).sum(axis=1)
-            brg = [out[fam]["bearing_force"] for fam in ROLLING_FAMILIES if fam in out]
+        psi = np.asarray(psi, dtype=float)
+        N = len(psi)
+        n = self.batch.specs[0].n_dof
+        for idx in self.groups:
+            spec = self.batch.specs[idx[0]]
+            G = len(idx)
+            q = np.ascontiguousarray(np.moveaxis(Y[:, :n, idx], 0, -1).reshape(n, G * N))  # point-major samples
+            v = np.ascontiguousarray(np.moveaxis(Y[:, n:, idx], 0, -1).reshape(n, G * N))
+            ps = np.tile(psi, G)
+            omega = np.repeat([self.batch.specs[p].omega for p in idx], N)
+            f = helical_mesh.observe_dynamic(spec.families[helical_mesh.FAMILY], ps, q, v, omega)["mesh_force"]
+            f = f.reshape(-1, G, N)
+            self.fm[0][:, idx] += f.sum(axis=-1)
+            self.fm[1][:, idx] += (f * f).sum(axis=-1)
+            brg = [FAMILIES[fam].observe_dynamic(spec.families[fam], ps, q, v, omega)["bearing_force"]
+                   for fam in ROLLING_FAMILIES if fam in spec.families]
             if brg:
-                b = np.hypot(*np.moveaxis(np.concatenate(brg, axis=0), 1, 0))  # (n_bearing, N)
-                self.fb[0, :, p] += b.sum(axis=1)
-                self.fb[1, :, p] += (b * b).sum(axis=1)
-        self.n += len(psi)
+                b = np.hypot(*np.moveaxis(np.concatenate(brg, axis=0), 1, 0)).reshape(-1, G, N)  # (n_bearing, G, N)
+                self.fb[0][:, idx] += b.sum(axis=-1)
+                self.fb[1][:, idx] += (b * b).sum(axis=-1)
+        self.n += N
 
     def mean_rms(self, which: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
         mean = which[0, :, p] / self.n
