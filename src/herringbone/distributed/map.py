@@ -20,6 +20,7 @@ that existing cluster (a ``tls://`` address with the user's certificates, see
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
 import math
 import signal
@@ -236,16 +237,25 @@ def compute_chunk(spec: dict, chunk_id: int, threads: int | None = None) -> tupl
         import numba
 
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    from ..systems.train_statics import static_equilibrium
-
-    config = config_of(spec)
+    config, guess = _base_point(spec["config_toml"], spec["config_format"])
     xs = np.linspace(*spec["x_range"], spec["nx"])
     ys = np.linspace(*spec["y_range"], spec["ny"])
     idx = block_points(spec["nx"], spec["ny"], spec["chunk"], chunk_id)
     xy = np.stack([xs[idx % spec["nx"]], ys[idx // spec["nx"]]], axis=1)
     specs = specs_on_grid(config, spec["axes"]["x"]["paths"], spec["axes"]["y"]["paths"], xy)
-    guess = static_equilibrium(config.spec()).q  # the base point's, for every point
     return chunk_id, evaluate_points(specs, MapSettings(**spec["settings"]), guess=guess)
+
+
+@functools.lru_cache(maxsize=4)
+def _base_point(config_toml: str, config_format: str):
+    """The map's configuration and the static equilibrium of its base point (the guess of every point's static
+    solve), once per worker process and map (both depend on the configuration's text alone)."""
+    from ..systems.train_statics import static_equilibrium
+
+    config = config_of({"config_toml": config_toml, "config_format": config_format})
+    guess = static_equilibrium(config.spec()).q
+    guess.setflags(write=False)
+    return config, guess
 
 
 def config_of(spec: dict) -> RunConfig:
