@@ -27,6 +27,7 @@ from ...kernels.kernel_util import FASTMATH, cols
 from .base import FamilyBlock
 from .helical_mesh_kernel import FIELDS
 from .helical_mesh_kernel import pack as _mesh_pack
+from .steady_kernel import fill, levels, n_rates, rates  # noqa: F401  (no time-dependent terms)
 
 __all__ = ["FIELDS", "pack", "block_local", "n_rates", "rates", "levels", "fill", "accumulate"]
 
@@ -80,30 +81,6 @@ def block_local(p0, nb, arrays, glob):
                     gl[h, j, p] = g[h, k, p0 + p]
                 j += 1
     return (nt, sd, gl, cols(arrays[2], p0, nb), cols(arrays[5], p0, nb), cols(arrays[8], p0, nb))
-
-
-@njit(cache=True)
-def n_rates(local):
-    """No time-dependent terms: no phase angles."""
-    return 0
-
-
-@njit(cache=True)
-def rates(local, w, o, r0):
-    """No phase angles to set."""
-    return
-
-
-@njit(cache=True)
-def levels(nlev, nb, local):
-    """No time levels (an empty array, for the contract's tuple)."""
-    return (np.empty((0, 0, 0)),)
-
-
-@njit(inline="always", cache=True, fastmath=FASTMATH)
-def fill(nb, lv, cc, cs, r0, local, lev):
-    """Nothing depends on time."""
-    return
 
 
 @njit(inline="always", cache=True, fastmath=FASTMATH)
