@@ -233,26 +233,41 @@ def _shaft_kinematics(cfg: TrainConfig, meshes: dict[str, MeshRecord]) -> tuple[
     shaft_of = cfg.station_shaft()
     start = shaft_of[cfg.load.input_stations[0]] if cfg.load else cfg.shafts[0].name
     speed, sense = {start: 1.0}, {start: 1.0}
+    edges = speed_edges(cfg, meshes)
+    while propagate_speeds(edges, speed, sense):
+        pass
+    return speed, sense
+
+
+def speed_edges(cfg: TrainConfig, meshes: dict[str, MeshRecord], skip=()) -> list[tuple]:
+    """``(name, shaft a, shaft b, speed ratio b/a, sense flip)`` of every parallel mesh and of every coupling not in
+    ``skip`` (names), for :func:`propagate_speeds`."""
+    shaft_of = cfg.station_shaft()
     edges = []
     for rec in meshes.values():
         a, b = shaft_of[cfg.gear(rec.spec.driver[0]).station], shaft_of[cfg.gear(rec.spec.driven[0]).station]
         edges.append((rec.spec.name, a, b, rec.geometry.lever1 / rec.geometry.lever2, -1.0))
     for c in cfg.couplings:
-        a, b = (shaft_of[s] for s in c.between)
-        edges.append((c.name, a, b, 1.0, 1.0))
-    changed = True
-    while changed:
-        changed = False
-        for name, a, b, ratio, flip in edges:
-            for u, v, r in ((a, b, ratio), (b, a, 1.0 / ratio)):
-                if u in speed and v not in speed:
-                    speed[v], sense[v] = speed[u] * r, sense[u] * flip
-                    changed = True
-                elif u in speed and v in speed and (abs(speed[v] - speed[u] * r) > 1e-9 * speed[v]
-                                                    or sense[v] != sense[u] * flip):
-                    raise ConfigError([f"'{name}' closes a loop of meshes and couplings whose speed ratios "
-                                       f"disagree (shafts '{u}' and '{v}')"])
-    return speed, sense
+        if c.name not in skip:
+            a, b = (shaft_of[s] for s in c.between)
+            edges.append((c.name, a, b, 1.0, 1.0))
+    return edges
+
+
+def propagate_speeds(edges: list[tuple], speed: dict, sense: dict) -> bool:
+    """One pass over ``edges`` (:func:`speed_edges`): each edge with one known end sets the other (in place);
+    True if anything was set. An edge whose two known ends disagree is refused, naming it."""
+    changed = False
+    for name, a, b, ratio, flip in edges:
+        for u, v, r in ((a, b, ratio), (b, a, 1.0 / ratio)):
+            if u in speed and v not in speed:
+                speed[v], sense[v] = speed[u] * r, sense[u] * flip
+                changed = True
+            elif u in speed and v in speed and (abs(speed[v] - speed[u] * r) > 1e-9 * abs(speed[v])
+                                                or sense[v] != sense[u] * flip):
+                raise ConfigError([f"'{name}' closes a loop of meshes and couplings whose speed ratios "
+                                   f"disagree (shafts '{u}' and '{v}')"])
+    return changed
 
 
 def _linear_elements(cfg: TrainConfig, topo: Topology, omega_n: float) -> list[LinearElement]:

@@ -20,6 +20,7 @@ from numba import njit
 from ...kernels.kernel_util import FASTMATH, cols
 from .base import FamilyBlock
 from .packing import same, stack
+from .rolling_kernel import element_tables
 
 __all__ = ["FIELDS", "pack", "block_local", "n_rates", "rates", "levels", "fill", "accumulate"]
 
@@ -37,12 +38,7 @@ def pack(blocks: Sequence[FamilyBlock]) -> tuple:
         out[k] = same(blocks, k, lambda b, k=k: b.shared[k], float)
     nb = same(blocks, "n_balls", lambda b: b.shared["n_balls"], np.int64)
     out["n_balls"] = nb
-    c0 = np.zeros((len(nb), int(nb.max(initial=1))))
-    s0 = np.zeros_like(c0)
-    for b, z in enumerate(nb):
-        ang = 2.0 * np.pi * np.arange(z) / z
-        c0[b, :z], s0[b, :z] = np.cos(ang), np.sin(ang)
-    out["c0"], out["s0"] = c0, s0
+    out["c0"], out["s0"] = element_tables(nb)
     return tuple(out[f] for f in FIELDS)
 
 

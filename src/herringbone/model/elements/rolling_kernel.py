@@ -36,13 +36,18 @@ def pack(blocks: Sequence[FamilyBlock]) -> tuple:
         out[k] = same(blocks, k, lambda b, k=k: b.shared[k], float)
     nb = same(blocks, "n_balls", lambda b: b.shared["n_balls"], np.int64)
     out["n_balls"] = nb
-    c0 = np.zeros((len(nb), int(nb.max(initial=1))))
+    out["c0"], out["s0"] = element_tables(nb)
+    return tuple(out[f] for f in FIELDS)
+
+
+def element_tables(n_balls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of 2 pi k / Z of every bearing's elements, (B, max Z), zero beyond each bearing's Z."""
+    c0 = np.zeros((len(n_balls), int(n_balls.max(initial=1))))
     s0 = np.zeros_like(c0)
-    for b, z in enumerate(nb):
+    for b, z in enumerate(n_balls):
         ang = 2.0 * np.pi * np.arange(z) / z
         c0[b, :z], s0[b, :z] = np.cos(ang), np.sin(ang)
-    out["c0"], out["s0"] = c0, s0
-    return tuple(out[f] for f in FIELDS)
+    return c0, s0
 
 
 @njit(cache=True)

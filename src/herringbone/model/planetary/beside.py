@@ -68,17 +68,11 @@ def train_kinematics(cfg: TrainConfig, meshes: dict) -> tuple[dict, dict, dict]:
     """
     p = cfg.planetary[0]
     held = cfg.held_member()
+    from ..train import propagate_speeds, speed_edges  # the train builder imports this module on use
+
     shaft_of = cfg.station_shaft()
     member_of = {v: k for k, v in p.central_members.items()}
-    edges = []
-    for rec in meshes.values():
-        a, b = shaft_of[cfg.gear(rec.spec.driver[0]).station], shaft_of[cfg.gear(rec.spec.driven[0]).station]
-        edges.append((rec.spec.name, a, b, rec.geometry.lever1 / rec.geometry.lever2, -1.0))
-    coupled = {c.name for c, _, _ in cfg.stage_couplings()}
-    for c in cfg.couplings:
-        if c.name not in coupled:
-            a, b = (shaft_of[s] for s in c.between)
-            edges.append((c.name, a, b, 1.0, 1.0))
+    edges = speed_edges(cfg, meshes, skip={c.name for c, _, _ in cfg.stage_couplings()})
     stage_edges = [(c.name, shaft_of[st], body) for c, st, body in cfg.stage_couplings() if c.torsional_Nm_per_rad > 0.0]
     start = shaft_of[cfg.load.input_stations[0]]
     speed, sense, member_speed = {}, {}, {}
@@ -94,16 +88,7 @@ def train_kinematics(cfg: TrainConfig, meshes: dict) -> tuple[dict, dict, dict]:
         speed[start], sense[start] = 1.0, 1.0
     changed = True
     while changed:
-        changed = False
-        for name, a, b, ratio, flip in edges:
-            for u, v, r in ((a, b, ratio), (b, a, 1.0 / ratio)):
-                if u in speed and v not in speed:
-                    speed[v], sense[v] = speed[u] * r, sense[u] * flip
-                    changed = True
-                elif u in speed and v in speed and (abs(speed[v] - speed[u] * r) > 1e-9 * abs(speed[v])
-                                                    or sense[v] != sense[u] * flip):
-                    raise ConfigError([f"'{name}' closes a loop of meshes and couplings whose speed ratios "
-                                       f"disagree (shafts '{u}' and '{v}')"])
+        changed = propagate_speeds(edges, speed, sense)
         for name, shaft, body in stage_edges:
             if shaft in speed and body not in speed:
                 set_stage(member_of[body], speed[shaft], sense[shaft])
