@@ -44,16 +44,19 @@ demo: $(STAMP)
 	$(VENV)/bin/herringbone study paper -o out/paper
 	@echo "report: out/paper/report.html"
 
-## test: create .venv if needed, install, run the fast test suite (< 10 min on 2 cores)
+## test: create .venv if needed, install, run the fast test suite (< 15 min on 2 cores) in TEST_WORKERS processes
+## (pytest-xdist, one test file per process at a time: the cold compiles of the kernels run side by side)
+TEST_WORKERS ?= 2
+XDIST := -n $(TEST_WORKERS) --dist loadfile
 test: $(STAMP) chromium
-	HERRINGBONE_VALIDATION=out/validation/checks.json $(PY) -m pytest -q --durations=15
+	HERRINGBONE_VALIDATION=out/validation/checks.json $(PY) -m pytest -q --durations=15 $(XDIST)
 
 ## test-slow: the long checks only
 test-slow: $(STAMP)
-	$(PY) -m pytest -q -m slow
+	$(PY) -m pytest -q -m slow $(XDIST)
 
 test-all: $(STAMP) chromium
-	$(PY) -m pytest -q -m "slow or not slow"
+	$(PY) -m pytest -q -m "slow or not slow" $(XDIST)
 
 ## bench: benchmarks (print inputs, machine and ratios; never asserted)
 bench: $(STAMP)

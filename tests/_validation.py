@@ -164,24 +164,35 @@ def _doc(obj) -> str:
     return inspect.cleandoc(obj.__doc__) if getattr(obj, "__doc__", None) else ""
 
 
+_KEY = "herringbone_validation"
+
+
 def start_test(item) -> None:
     _state["node"] = item.nodeid
     fn = getattr(item, "function", None)
     module = getattr(item, "module", None)
-    _state["tests"].setdefault(item.nodeid, {}).update({
+    _state["info"] = {
         "module": module.__name__ if module else "", "module_doc": _doc(module).split("\n\n")[0] if module else "",
         "name": item.name, "doc": (_doc(fn) or _comments(fn)) if fn else "", "asserts": _assert_lines(fn) if fn else [],
         "markers": sorted({m.name for m in item.iter_markers()} - {"parametrize", "usefixtures", "filterwarnings"}),
-    })
+    }
 
 
-def end_test() -> None:
-    _state["node"] = None
+def end_test(item) -> None:
+    """Hand the test's description and checks to its call report (``user_properties`` travel from a pytest-xdist
+    worker to the controlling process, which writes the record)."""
+    node, _state["node"] = _state["node"], None
+    if node is not None:
+        item.user_properties.append((_KEY, {"info": _state.pop("info", {}), "checks": _state["checks"].pop(node, [])}))
 
 
 def record_report(rep) -> None:
     """Keep the outcome of each test: failed if any phase failed, skipped if skipped, else passed."""
     test = _state["tests"].setdefault(rep.nodeid, {"name": rep.nodeid.split("::")[-1], "doc": "", "asserts": []})
+    for key, value in getattr(rep, "user_properties", ()):
+        if key == _KEY and rep.when == "call":
+            test.update(value["info"])
+            _state["checks"].setdefault(rep.nodeid, []).extend(value["checks"])
     previous = test.get("outcome")
     if rep.failed:
         test["outcome"] = "failed"
@@ -239,7 +250,8 @@ def pytest_runtest_call(item):
     try:
         yield
     finally:
-        end_test()
+        if enabled():
+            end_test(item)
 
 
 def pytest_runtest_logreport(report):
@@ -248,7 +260,8 @@ def pytest_runtest_logreport(report):
 
 
 def pytest_sessionfinish(session, exitstatus):
-    if enabled() and _state["start"] is not None:
+    worker = hasattr(session.config, "workerinput")  # a pytest-xdist worker: the controlling process writes
+    if enabled() and not worker and _state["start"] is not None:
         path = write(Path(str(session.config.rootpath)), exitstatus)
         reporter = session.config.pluginmanager.get_plugin("terminalreporter")
         if reporter is not None:

@@ -7,6 +7,8 @@ import json
 import os
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 
 SAMPLE = '''
@@ -24,6 +26,11 @@ def test_close():
 def test_approx():
     assert 0.5 + 2e-7 == pytest.approx(0.5, rel=1e-6)
     assert [1.0, 3.0] == pytest.approx([1.0, 3.0])
+'''
+
+SAMPLE_B = '''
+import numpy as np
+import pytest
 
 
 def test_fails():
@@ -35,12 +42,14 @@ def test_approx_fails():
 '''
 
 
-def test_the_record_holds_tolerances_deviations_sources_and_outcomes(pytester, monkeypatch):
+@pytest.mark.parametrize("workers", [[], ["-n", "2", "--dist", "loadfile"]], ids=["one process", "two xdist workers"])
+def test_the_record_holds_tolerances_deviations_sources_and_outcomes(pytester, monkeypatch, workers):
+    """The same record whether the tests run in this process or in pytest-xdist workers (``make test`` runs two)."""
     out = pytester.path / "checks.json"
     monkeypatch.setenv("HERRINGBONE_VALIDATION", str(out))
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(ROOT), str(ROOT / "src"), os.environ.get("PYTHONPATH", "")]))
-    pytester.makepyfile(test_sample=SAMPLE)
-    result = pytester.runpytest_subprocess("-p", "tests._validation", "-q", "-p", "no:cacheprovider")
+    pytester.makepyfile(test_sample=SAMPLE, test_sample_b=SAMPLE_B)  # two files: two workers
+    result = pytester.runpytest_subprocess("-p", "tests._validation", "-q", "-p", "no:cacheprovider", *workers)
     result.assert_outcomes(passed=2, failed=2)  # the recorders change no outcome
     data = json.loads(out.read_text())
     tests = {t["name"]: t for t in data["tests"]}
