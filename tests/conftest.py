@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import os
+
 import matplotlib
 
 matplotlib.use("Agg")
+
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # a pytest-xdist worker gets COLUMNS=80 from xdist; the tests expect the console of a plain run (off a terminal:
+    # 120 columns unless the test sets COLUMNS itself, herringbone.console)
+    os.environ.pop("COLUMNS", None)
 
 import pytest
 

@@ -73,3 +73,31 @@ def test_the_3d_poincare_view_has_a_colour_bar_and_equal_mesh_forces_stay_visibl
     assert a.get_linewidth() > 2 * b.get_linewidth() and b.get_linestyle() == "--"
     assert "> 0: drive flanks" in fig.axes[0].get_title()
     plt.close(fig)
+
+
+def test_the_3d_view_draws_each_distinct_poincare_point_once():
+    """A P1 value (300 equal samples), a P3 value (3 points repeated 100 times, with a 1e-9 jitter below the
+    drawing resolution), a chaotic value (300 random points) and a value with NaN samples: 1 + 3 + 300 + 2 points
+    drawn, each an actual sample (counted by hand)."""
+    import matplotlib.pyplot as plt
+
+    from herringbone.plotting.bifurcation import distinct_points, plot_spatial_poincare
+
+    rng = np.random.default_rng(4)
+    x = np.empty((4, 300))
+    v = np.empty((4, 300))
+    x[0], v[0] = 0.7, -0.1
+    x[1], v[1] = np.tile([0.2, 0.9, 1.4], 100) + 1e-9 * rng.normal(size=300), np.tile([0.0, 0.3, -0.2], 100)
+    x[2], v[2] = rng.uniform(-1, 2, 300), rng.uniform(-1, 1, 300)
+    x[3], v[3] = np.nan, np.nan
+    x[3, :2], v[3, :2] = (0.1, 0.5), (0.2, 0.4)
+    i, j = distinct_points(x, v)
+    assert np.bincount(i, minlength=4).tolist() == [1, 3, 300, 2]
+    assert np.all(np.isfinite(x[i, j]))
+    ds = xr.Dataset({"poincare_delta": (("direction", "value", "helix", "sample"), x[None, :, None, :]),
+                     "poincare_ddelta": (("direction", "value", "helix", "sample"), v[None, :, None, :])},
+                    coords={"direction": ["up"], "value": ("value", [0.5, 1.0, 1.5, 2.0], {"long_name": "omega_e"}),
+                            "helix": ["main.1"], "sample": np.arange(300)})
+    fig = plot_spatial_poincare(ds)
+    assert len(fig.axes[0].collections[0].get_offsets()) == 306
+    plt.close(fig)

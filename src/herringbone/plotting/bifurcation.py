@@ -15,7 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-__all__ = ["plot_bifurcation", "plot_lyapunov", "plot_waterfall", "plot_spatial_poincare", "REGIME_COLOURS"]
+__all__ = ["plot_bifurcation", "plot_lyapunov", "plot_waterfall", "plot_spatial_poincare", "distinct_points",
+           "REGIME_COLOURS"]
 
 REGIME_COLOURS = {"P1": "#4c9a2a", "P2": "#1f77b4", "P3": "#ff7f0e", "P4": "#8c564b", "P5": "#e377c2",
                   "P6": "#bcbd22", "P7": "#17becf", "P8": "#393b79", "QP": "#9467bd", "chaos": "#d62728",
@@ -152,16 +153,39 @@ def plot_waterfall(ds: xr.Dataset, *, observable: str = "delta", helix=None, dir
     return ax.figure
 
 
+#: Poincaré points of one parameter value closer than this fraction of both axis ranges are drawn once (a
+#: quarter pixel of the 3-D view at 200 dpi): a period-n motion's samples repeat n points.
+DISTINCT_RESOLUTION = 1.0 / 4000
+
+
+def distinct_points(x: np.ndarray, v: np.ndarray, resolution: float = DISTINCT_RESOLUTION) -> np.ndarray:
+    """Indices (value, sample) of the finite points of ``x``, ``v`` (value, sample) that are distinct within
+    ``resolution`` of each axis's range, per value (the first of each group), as two arrays."""
+    ok = np.isfinite(x) & np.isfinite(v)
+    if not ok.any():
+        return np.nonzero(ok)
+    cells = []
+    for a in (x, v):
+        lo, hi = np.min(a[ok]), np.max(a[ok])
+        cells.append(np.floor((np.where(ok, a, lo) - lo) / (max(hi - lo, 1e-300) * resolution)).astype(np.int64))
+    n = int(round(1.0 / resolution)) + 2
+    key = (np.arange(x.shape[0])[:, None] * n + cells[0]) * n + cells[1]
+    _, first = np.unique(np.where(ok, key, -1).ravel(), return_index=True)
+    first = first[ok.ravel()[first]]
+    return np.unravel_index(np.sort(first), x.shape)
+
+
 def plot_spatial_poincare(ds: xr.Dataset, *, helix=None, direction: str = "up"):
-    """Poincaré points (x, dx/dtau) of one helix stacked along the parameter, in 3-D."""
+    """Poincaré points (x, dx/dtau) of one helix stacked along the parameter, in 3-D (each value's points that
+    coincide within :data:`DISTINCT_RESOLUTION` of the axes drawn once)."""
     _, h = _select(ds, "delta", helix)
     fig = plt.figure(figsize=(8, 5.5), constrained_layout=True)
     ax = fig.add_subplot(projection="3d")
     x = ds["poincare_delta"].sel(direction=direction, helix=h).values
     v = ds["poincare_ddelta"].sel(direction=direction, helix=h).values
-    p = np.repeat(ds.value.values[:, None], x.shape[1], axis=1)
-    sc = ax.scatter(p.ravel(), x.ravel(), v.ravel(), s=0.3, c=p.ravel(), cmap="viridis", depthshade=False,
-                    rasterized=True)
+    i, j = distinct_points(x, v)
+    p = ds.value.values[i]
+    sc = ax.scatter(p, x[i, j], v[i, j], s=0.3, c=p, cmap="viridis", depthshade=False, rasterized=True)
     name = ds.value.attrs.get("long_name", "parameter")
     unit = ds.value.attrs.get("units", "")
     fig.colorbar(sc, ax=ax, shrink=0.7, pad=0.08, label=f"{name}{f' [{unit}]' if unit not in ('', '1') else ''}")

@@ -8,7 +8,9 @@ at ``psi = 0``, and the fundamental matrix ``Phi`` of the variational equations:
     Phi' = [[0, I], [-M^-1 (K + dfdq), -M^-1 (C + dfdv)]] Phi,   Phi(0) = I,
 
 are integrated together over one period ``T = 2 pi nu / w`` by fixed-step classical RK4 in
-NumPy (all 2n columns at once; with ``system.batch_w`` all points of a branch at once too).
+NumPy (all 2n columns at once; with ``system.batch_w`` all points of a branch at once too), or,
+for a one-DOF system with a ``scalar_law``, by the same RK4 steps in compiled code
+(:mod:`herringbone.resonance.scalar_oscillator`).
 The multipliers are the eigenvalues of ``Phi(T)``; the solution is stable when all of them
 (trivial ones excluded, below) lie inside the unit circle: ``max |mu| < 1 + tol``.
 
@@ -61,6 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .hb import HBProblem, HBSolution, SecondOrderSystem
+from .scalar_oscillator import variational_flow
 from .shooting import STABILITY_TOL, newton_periodic
 
 __all__ = [
@@ -123,8 +126,12 @@ def _integrate(system: SecondOrderSystem, w: np.ndarray, y0: np.ndarray, nu: int
     """RK4 over one period of P orbits and their fundamental matrices.
 
     w (P,), y0 (2n, P). Returns y(T) (2n, P) and Phi(T) (P, 2n, 2n). The callables receive w
-    as an array (P,) if ``system.batch_w``, else P must be 1 and they receive a float.
+    as an array (P,) if ``system.batch_w``, else P must be 1 and they receive a float. A system with a
+    ``scalar_law`` is integrated in compiled code (:func:`~herringbone.resonance.scalar_oscillator.variational_flow`,
+    the same RK4 steps).
     """
+    if system.scalar_law is not None:
+        return variational_flow(system.scalar_law, w, y0, nu, steps)
     n = system.n
     P = w.size
     Minv = np.linalg.inv(system.M)
@@ -160,6 +167,11 @@ def _integrate(system: SecondOrderSystem, w: np.ndarray, y0: np.ndarray, nu: int
         Y = Y + (hY / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
         Phi = Phi + (hP / 6.0) * (K1 + 2.0 * (K2 + K3) + K4)
     return Y, Phi
+
+
+def _batched(system: SecondOrderSystem) -> bool:
+    """Whether one integration can take several points of a branch (each with its own w)."""
+    return system.batch_w or system.scalar_law is not None
 
 
 def _initial_state(sol_coeffs: np.ndarray, w: float, H: int, nu: int, n: int) -> np.ndarray:
@@ -213,14 +225,14 @@ def _shooting_correct(system, w, y0, YT, Phi, nu, steps, max_iter, rtol):
     """Newton on y(T; y0) - y0 = 0 for the orbits of one batch (w (P,), y0 (2n, P)).
 
     :func:`~herringbone.resonance.shooting.newton_periodic` (the Newton of every shooting in the
-    package) with the flow of :func:`_integrate` (the NumPy RK4 of the orbit and its variational
+    package) with the flow of :func:`_integrate` (the RK4 of the orbit and its variational
     equations). The Jacobian is Phi - I (least squares, the minimum-norm step, for a gauge system
     where it is singular). Returns (y0, YT, Phi, converged (P,)) with the corrected states where
     Newton converged (|y(T) - y0| <= rtol (1 + |y0|)) and the inputs elsewhere.
     """
 
     def flow(yc, idx):
-        if system.batch_w:
+        if _batched(system):
             return _integrate(system, w[idx], yc, nu, steps)
         out = [_integrate(system, w[[j]], yc[:, [k]], nu, steps) for k, j in enumerate(idx)]
         return np.concatenate([o[0] for o in out], axis=1), np.concatenate([o[1] for o in out], axis=0)
@@ -251,7 +263,7 @@ def floquet_batch(system: SecondOrderSystem, w, coefficients, H: int, nu: int = 
         raise ValueError("steps must be >= 4")
     y0 = np.stack([_initial_state(C[i], w[i], H, nu, n) for i in range(w.size)], axis=1)   # (2n, P)
     out: list[FloquetResult] = []
-    size = chunk if system.batch_w else 1
+    size = chunk if _batched(system) else 1
     for s0 in range(0, w.size, size):
         sl = slice(s0, min(s0 + size, w.size))
         YT, Phi = _integrate(system, w[sl], y0[:, sl], nu, steps)

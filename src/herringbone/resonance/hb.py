@@ -61,6 +61,7 @@ import scipy.linalg as sla
 
 from .blas_threads import single_blas_thread
 from .galerkin import galerkin_weights
+from .scalar_oscillator import ScalarLaw
 
 __all__ = [
     "SecondOrderSystem",
@@ -111,6 +112,11 @@ class SecondOrderSystem:
         The three callables accept ``w`` as an array (N,) aligned with the samples (broadcasting
         along the last axis). Floquet analysis of a whole branch then runs in one vectorised
         integration instead of one per point.
+    scalar_law : ScalarLaw, optional
+        The same one-DOF system (M = 1) as the coefficients of the package's compiled scalar law
+        (:mod:`herringbone.resonance.scalar_oscillator`): Floquet analysis and shooting then integrate
+        the orbits and their monodromy in compiled code, all points of a branch at once. The callables
+        must describe the same system (they are used by the harmonic balance).
     """
 
     M: np.ndarray
@@ -124,6 +130,7 @@ class SecondOrderSystem:
     q_static: np.ndarray | None = None
     w_explicit: bool = True
     batch_w: bool = False
+    scalar_law: ScalarLaw | None = None
 
     def __post_init__(self):
         M = np.atleast_2d(np.asarray(self.M, dtype=float))
@@ -154,6 +161,8 @@ class SecondOrderSystem:
             if qs.shape != (n,):
                 raise ValueError(f"q_static must have shape ({n},); got {qs.shape}")
             object.__setattr__(self, "q_static", qs)
+        if self.scalar_law is not None and (n != 1 or M[0, 0] != 1.0):
+            raise ValueError(f"scalar_law describes one DOF of unit mass; got M = {M.tolist()}")
 
     @property
     def n(self) -> int:
@@ -191,7 +200,7 @@ def duffing_system(delta: float, alpha: float, beta: float, gamma: float) -> Sec
     return SecondOrderSystem(
         M=[[1.0]], C=[[delta]], K=[[alpha]], nonlinear=nonlinear, jacobian=jacobian, forcing=forcing,
         name=f"duffing(delta={delta:g}, alpha={alpha:g}, beta={beta:g}, gamma={gamma:g})",
-        w_explicit=False, batch_w=True,
+        w_explicit=False, batch_w=True, scalar_law=ScalarLaw(c=delta, k=alpha, a3=beta, f=gamma),
     )
 
 
@@ -230,6 +239,7 @@ def dead_zone_system(xi: float, p: float, f0: float, f: float, kappa: float = 0.
         M=[[1.0]], C=[[2.0 * xi * p]], K=[[0.0]], nonlinear=nonlinear, jacobian=jacobian, forcing=forcing,
         name=f"dead_zone(xi={xi:g}, p={p:g}, f0={f0:g}, f={f:g}, kappa={kappa:g}, b={b:g})",
         q_static=np.array([qs]), w_explicit=False, batch_w=True,
+        scalar_law=ScalarLaw(c=2.0 * xi * p, kappa=kappa, a_dz=p, b=b, f0=f0, f=f),
     )
 
 

@@ -56,7 +56,7 @@ def sweep_train(build, values: np.ndarray, first, *, directions: tuple[str, ...]
     """
     kwargs.setdefault("settle_block", SETTLE_BLOCK)
     try:
-        runs = sweep_directions(build, values, directions=directions, initial=static_initial,
+        runs = sweep_directions(build, values, directions=directions, initial=getattr(build, "initial", static_initial),
                                 steps_per_period=steps_per_period, **kwargs)
     except SimulationDiverged as e:
         _, needed = steps_needed(first)

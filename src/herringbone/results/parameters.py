@@ -37,7 +37,7 @@ from ..config.run import RunConfig, as_run_config
 from ..errors import ConfigError
 
 __all__ = ["STUDY_PARAMETERS", "TRAIN_PARAMETERS", "StudyParameter", "resolve_parameter", "configs_for",
-           "train_builder", "static_initial"]
+           "train_builder", "static_initial", "StaticStarts"]
 
 
 @dataclass(frozen=True)
@@ -139,20 +139,26 @@ def configs_for(config, parameter: StudyParameter, values) -> list[RunConfig]:
 def train_builder(config, parameter: StudyParameter):
     """``build(values) -> TrainBatch`` for :func:`herringbone.analysis.bifurcation.sweep`.
 
-    The specs are cached by value; ``build.specs`` is that cache ({value: DynamicsSpec}).
+    The specs are cached by value; ``build.specs`` is that cache ({value: DynamicsSpec}). Every value is validated
+    by the configuration (its field's range). Along the excitation frequency alone the specs are the first value's
+    :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation` (equal to a spec built from the configuration, to the
+    last bit). ``build.initial(system)`` gives the cold starts (:func:`static_initial`) with the static equilibrium
+    solved once per distinct static problem of the sweep (:class:`StaticStarts`).
     """
     from ..systems.train_batch import train_batch
 
     run = as_run_config(config)
     cache: dict[float, object] = {}
+    frequency = tuple(parameter.paths) == STUDY_PARAMETERS["frequency"].paths
 
     def build(values):
         new = [float(v) for v in values if float(v) not in cache]
         for v, cfg in zip(new, configs_for(run, parameter, new)):
-            cache[v] = cfg.spec()
+            cache[v] = next(iter(cache.values())).at_excitation(v) if frequency and cache else cfg.spec()
         return train_batch([cache[float(v)] for v in values])
 
     build.specs = cache
+    build.initial = StaticStarts()
     return build
 
 
@@ -161,3 +167,32 @@ def static_initial(system) -> np.ndarray:
     from ..analysis.pipeline import static_start
 
     return static_start(system.specs)
+
+
+class StaticStarts:
+    """:func:`static_initial` that solves each distinct static problem once.
+
+    The static equilibrium (:func:`~herringbone.systems.train_statics.static_equilibrium`) reads a spec's topology,
+    linear elements, family blocks, constant load and rigid modes, never its excitation frequency. Specs that share
+    those objects (the :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation` variants of a frequency sweep whose
+    families have no speed-dependent statics) share one solve, and get the same state as their own solve would give,
+    bit for bit. The objects are kept referenced, so that their ids stay unique while cached.
+    """
+
+    def __init__(self):
+        self._states: dict[tuple, tuple] = {}
+
+    @staticmethod
+    def _objects(spec) -> tuple:
+        return (spec.topology, spec.linear, spec.f_const, spec.rigid_modes, *spec.families.values())
+
+    def __call__(self, system) -> np.ndarray:
+        from ..analysis.pipeline import static_start
+
+        keys = [tuple(map(id, self._objects(s))) for s in system.specs]
+        todo = {k: s for k, s in zip(keys, system.specs) if k not in self._states}
+        if todo:
+            solved = static_start(list(todo.values()))
+            for j, (k, s) in enumerate(todo.items()):
+                self._states[k] = (self._objects(s), solved[:, j].copy())
+        return np.ascontiguousarray(np.stack([self._states[k][1] for k in keys], axis=1))

@@ -26,6 +26,7 @@ class Writer:
         png = self.out / "figures" / f"{name}.png"
         try:
             save_figure(fig, png, dpi=200)
+            fig.set_layout_engine("none")  # the layout computed for the PNG serves the SVG (figure fractions)
             save_figure(fig, png.with_suffix(".svg"))
         finally:
             plt.close(fig)

@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 import time
 
-import numba
 import numpy as np
 import xarray as xr
 
@@ -30,6 +29,7 @@ from ..integrate.budget import Plan, RunSize
 from ..resonance.continuation import continue_branch
 from ..resonance.train import train_branch_stability, train_second_order
 from ..resonance.hb import SecondOrderSystem, convergence_in_harmonics, dead_zone_system
+from ..resonance.scalar_oscillator import ScalarLaw, scalar_oscillator
 from ..resonance.multiple_scales import (
     MultipleScales,
     amplitude_vs_parameter,
@@ -116,14 +116,6 @@ def mms_sections(w: Writer, n_grid: int = 200) -> list[dict]:
     return sections
 
 
-@numba.njit
-def _sdof_dead_zone(t, y, p, dy):  # x'' + 2 xi p x' + p g(x) = f0 + f cos(w t); p = (xi, pp, f0, f, w)
-    x = y[0]
-    g = x - 1.0 if x > 1.0 else (x + 1.0 if x < -1.0 else 0.0)
-    dy[0] = y[1]
-    dy[1] = -2.0 * p[0] * p[1] * y[1] - p[1] * g + p[2] + p[3] * np.cos(p[4] * t)
-
-
 def _cubic_system(xi, p, f0, f, d1, d2) -> SecondOrderSystem:
     """x'' + 2 xi p x' + p (d1 x + d2 x^3) = f0 + f cos(psi): the dead zone replaced by its cubic fit."""
 
@@ -138,15 +130,16 @@ def _cubic_system(xi, p, f0, f, d1, d2) -> SecondOrderSystem:
         return np.atleast_2d(f0 + f * np.cos(psi))
 
     return SecondOrderSystem(M=[[1.0]], C=[[2 * xi * p]], K=[[0.0]], nonlinear=nonlinear, jacobian=jacobian,
-                             forcing=forcing, name="cubic fit", q_static=np.array([0.0]), w_explicit=False)
+                             forcing=forcing, name="cubic fit", q_static=np.array([0.0]), w_explicit=False,
+                             scalar_law=ScalarLaw(c=2 * xi * p, a1=p * d1, a3=p * d2, f0=f0, f=f))
 
 
 def _sweep_amplitudes(xi, p, f0, f, omegas, spp, transient, recorded):
+    law = ScalarLaw(c=2.0 * xi * p, a_dz=p, b=1.0, f0=f0, f=f)  # x'' + 2 xi p x' + p g(x) = f0 + f cos(w t)
+
     def build(vals):
         v = np.asarray(vals, dtype=float)
-        n = len(v)
-        params = np.stack([np.full(n, xi), np.full(n, p), np.full(n, f0), np.full(n, f), v])
-        return ODESystem(_sdof_dead_zone, params=params, period=2 * np.pi / v, state_names=("x", "v"))
+        return ODESystem(scalar_oscillator, params=law.params(v), period=2 * np.pi / v, state_names=("x", "v"))
 
     x_static = 1.0 + f0 / p
     out = {}
