@@ -43,3 +43,21 @@ def test_a_frequency_out_of_range_is_refused():
     build([1.0])
     with pytest.raises(ConfigError, match="frequency_ratio"):
         build([-1.0])
+
+
+def test_static_start_solves_each_static_problem_once_with_the_same_bits(monkeypatch):
+    """Three frequencies of one spec share a solve; a spec with another mesh damping (its own family block) gets its
+    own, though its statics are equal; every state equals the point's own solve (train_statics, one spec a call)."""
+    from herringbone.systems import train_statics
+
+    run = load_run("paper", {"bearings.cage": "frozen"})
+    base = run.spec()
+    other = run.with_values({"mesh.damping_ratio": 0.11}).spec()
+    specs = [base.at_excitation(w) for w in (0.7, 1.3, 2.1)] + [other]
+    guess = train_statics.static_equilibrium(base).q * 0.9
+    own = np.stack([train_statics.static_equilibrium(s, q0=guess).state for s in specs], axis=1)
+    calls = []
+    real = train_statics.static_equilibrium
+    monkeypatch.setattr(train_statics, "static_equilibrium", lambda s, **kw: calls.append(s) or real(s, **kw))
+    assert np.array_equal(pipeline.static_start(specs, guess), own)
+    assert len(calls) == 2

@@ -170,29 +170,24 @@ def static_initial(system) -> np.ndarray:
 
 
 class StaticStarts:
-    """:func:`static_initial` that solves each distinct static problem once.
+    """:func:`static_initial` that solves each distinct static problem of a sweep once, over all its calls.
 
-    The static equilibrium (:func:`~herringbone.systems.train_statics.static_equilibrium`) reads a spec's topology,
-    linear elements, family blocks, constant load and rigid modes, never its excitation frequency. Specs that share
-    those objects (the :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation` variants of a frequency sweep whose
-    families have no speed-dependent statics) share one solve, and get the same state as their own solve would give,
-    bit for bit. The objects are kept referenced, so that their ids stay unique while cached.
+    Specs with the same :func:`~herringbone.analysis.pipeline.static_objects` (the
+    :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation` variants of a frequency sweep whose families have no
+    speed-dependent statics) share one solve, and get the same state as their own solve would give, bit for bit.
+    The objects are kept referenced, so that their ids stay unique while cached.
     """
 
     def __init__(self):
         self._states: dict[tuple, tuple] = {}
 
-    @staticmethod
-    def _objects(spec) -> tuple:
-        return (spec.topology, spec.linear, spec.f_const, spec.rigid_modes, *spec.families.values())
-
     def __call__(self, system) -> np.ndarray:
-        from ..analysis.pipeline import static_start
+        from ..analysis.pipeline import static_objects, static_start
 
-        keys = [tuple(map(id, self._objects(s))) for s in system.specs]
+        keys = [tuple(map(id, static_objects(s))) for s in system.specs]
         todo = {k: s for k, s in zip(keys, system.specs) if k not in self._states}
         if todo:
             solved = static_start(list(todo.values()))
             for j, (k, s) in enumerate(todo.items()):
-                self._states[k] = (self._objects(s), solved[:, j].copy())
+                self._states[k] = (static_objects(s), solved[:, j].copy())
         return np.ascontiguousarray(np.stack([self._states[k][1] for k in keys], axis=1))
