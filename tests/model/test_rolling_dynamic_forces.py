@@ -1,6 +1,8 @@
-"""The rolling bearings' dynamic forces (all bearings of one element count and exponent in one call of the law)
-against the law called bearing by bearing (herringbone.model.bearing.bearing_force), to the last bit, on the
-two-stage train (ball and roller bearings) at random states and phases."""
+"""The rolling bearings' dynamic forces (all bearings of one element count and exponent in one call of the law, the
+angles' cosines and sines by angle addition) against the law called bearing by bearing with the angles themselves
+(herringbone.model.bearing.bearing_force), to round-off (1e-12 of the largest force: the trigonometric functions of
+a sum and the sum of their products differ in the last bits), on the two-stage train (ball and roller bearings) at
+random states and phases."""
 
 from __future__ import annotations
 
@@ -28,7 +30,9 @@ def test_dynamic_forces_equal_the_law_bearing_by_bearing():
             ix, iy = blk.dof[e]
             want = bearing_force(q[ix], q[iy], rolling.element_angles_over(blk, e, psi), p["kn"][e], p["clear"][e],
                                  s["exp"][e])
-            assert np.array_equal(got[e, 0], want[0]) and np.array_equal(got[e, 1], want[1])
+            scale = 1e-12 * max(np.abs(want[0]).max(), np.abs(want[1]).max(), 1e-300)
+            np.testing.assert_allclose(got[e, 0], want[0], rtol=0, atol=scale)
+            np.testing.assert_allclose(got[e, 1], want[1], rtol=0, atol=scale)
             checked += 1
         assert np.abs(got).max() > 0.0  # some elements in contact
     assert checked >= 4

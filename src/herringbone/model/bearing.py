@@ -46,6 +46,7 @@ __all__ = [
     "radial_offset_from_clearance", "bearing_force", "bearing_tangent_stiffness",
     "static_displacement", "linearised_stiffness",
     "rolling_law",
+    "rolling_law_cs",
 ]
 
 #: Load-deflection exponent of a ball (point contact), Q = K delta^1.5 (Eq. 20 corrected).
@@ -618,10 +619,15 @@ def rolling_law(x, y, angles, k, c_r, n):
     """The law of :func:`bearing_force` without its argument checks, for callers that evaluate many bearings at
     once: ``k`` and ``c_r`` may be arrays broadcasting against ``x[..., None]`` (e.g. one value per bearing),
     ``angles`` (..., Z) finite. Returns (Fx, Fy) arrays of the broadcast shape without the Z axis."""
-    c, s = np.cos(angles), np.sin(angles)
+    return rolling_law_cs(x, y, np.cos(angles), np.sin(angles), k, c_r, n)
+
+
+def rolling_law_cs(x, y, c, s, k, c_r, n):
+    """:func:`rolling_law` with the cosines ``c`` and sines ``s`` of the angles given (..., Z). The exponent 3/2 is
+    evaluated as d sqrt(d), as the compiled kernel does (model/elements/rolling_kernel.py)."""
     xb, yb = np.asarray(x, dtype=float)[..., None], np.asarray(y, dtype=float)[..., None]
-    d = xb * c + yb * s - c_r
-    q = k * np.maximum(d, 0.0) ** n
+    dp = np.maximum(xb * c + yb * s - c_r, 0.0)
+    q = k * (dp * np.sqrt(dp) if n == BALL_EXPONENT else dp**n)
     return np.sum(q * c, axis=-1), np.sum(q * s, axis=-1)
 
 

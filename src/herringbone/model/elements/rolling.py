@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bearing import bearing_force, bearing_tangent_stiffness, rolling_law
+from ..bearing import bearing_force, bearing_tangent_stiffness, rolling_law_cs
 from .base import FamilyBlock
 
 __all__ = ["RollingBearing", "build_block", "static_force", "static_tangent", "with_clearance_scale", "observe"]
@@ -124,7 +124,8 @@ def dynamic_forces(block: FamilyBlock, psi: np.ndarray, q: np.ndarray) -> np.nda
 
     ``q`` (n_dof, N). Evaluated by the law of :func:`herringbone.model.bearing.bearing_force`
     (:func:`~herringbone.model.bearing.rolling_law`, the bearings of one element count and exponent in one call)
-    with the rolling-element angles of :func:`element_angles_over`.
+    with the rolling-element angles of :func:`element_angles_over`, their cosines and sines by angle addition
+    (theta_k = a_k + rho psi: the trigonometric functions of Z + N angles, not of N Z).
     """
     p, s = block.per_point, block.shared
     psi = np.asarray(psi, dtype=float)
@@ -134,9 +135,13 @@ def dynamic_forces(block: FamilyBlock, psi: np.ndarray, q: np.ndarray) -> np.nda
         groups.setdefault((int(s["n_balls"][e]), float(s["exp"][e])), []).append(e)
     for (_, n), idx in groups.items():
         ix, iy = block.dof[idx, 0], block.dof[idx, 1]
-        angles = np.stack([element_angles_over(block, e, psi) for e in idx])  # (g, N, Z)
+        z = int(s["n_balls"][idx[0]])
+        a = s["cage_phase"][idx][:, None, None] + 2.0 * np.pi * np.arange(z)[None, None, :] / z  # (g, 1, Z)
+        r = s["cage_ratio"][idx][:, None, None] * psi[None, :, None]  # (g, N, 1)
+        ca, sa, cr, sr = np.cos(a), np.sin(a), np.cos(r), np.sin(r)
         col = (slice(None), None, None)
-        fx, fy = rolling_law(q[ix], q[iy], angles, p["kn"][idx][col], p["clear"][idx][col], n)
+        fx, fy = rolling_law_cs(q[ix], q[iy], ca * cr - sa * sr, sa * cr + ca * sr, p["kn"][idx][col],
+                                p["clear"][idx][col], n)
         out[idx, 0], out[idx, 1] = fx, fy
     return out
 
