@@ -141,29 +141,35 @@ def forcing_frequencies(system) -> np.ndarray:
     return np.array([r + [0.0] * (k - len(r)) for r in rows], dtype=float).reshape(len(rows), k)
 
 
-def _split(spec, Y: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray]:
-    n = spec.n_dof
-    return np.ascontiguousarray(Y[:, :n, p].T), np.ascontiguousarray(Y[:, n:, p].T)
-
-
 def mesh_observables(system, psi: np.ndarray, Y: np.ndarray, full=None) -> dict[str, np.ndarray]:
     """Dynamic deflection ``delta.<helix>`` and its rate ``ddelta.<helix>`` of every helix, each (N, P).
 
     Dimensionless (per the length scale L, rates per unit tau), from
-    :func:`herringbone.model.elements.helical_mesh.dynamic_deflections`, evaluated point by point
-    (each point with its own omega_e). ``Y`` (N, n_state, P) records at reference-mesh phases ``psi`` (N,).
+    :func:`herringbone.model.elements.helical_mesh.dynamic_deflections`, each point with its own omega_e. Points
+    that share their mesh block (a frequency sweep's :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation`
+    specs) are evaluated in one call, their records side by side on the sample axis: the law is elementwise in the
+    samples, so every point gets the numbers of evaluating it alone, to the last bit.
+    ``Y`` (N, n_state, P) records at reference-mesh phases ``psi`` (N,).
     ``full`` (the recording mask of :func:`~herringbone.analysis.bifurcation.sweep_directions`'s observers)
     is accepted and ignored: every point gets every observable.
     """
     psi = np.asarray(psi, dtype=float)
+    N = len(psi)
     names = helix_names(system.specs[0])
-    out = {f"{k}.{h}": np.empty((len(psi), system.size)) for k in ("delta", "ddelta") for h in names}
+    out = {f"{k}.{h}": np.empty((N, system.size)) for k in ("delta", "ddelta") for h in names}
+    groups: dict[int, list[int]] = {}
     for p, spec in enumerate(system.specs):
-        q, v = _split(spec, Y, p)
-        delta, rate = helical_mesh.dynamic_deflections(spec.families[helical_mesh.FAMILY], psi, q, v, spec.omega)
+        groups.setdefault(id(spec.families[helical_mesh.FAMILY]), []).append(p)
+    for idx in groups.values():
+        spec, G, n = system.specs[idx[0]], len(idx), system.specs[idx[0]].n_dof
+        q = np.ascontiguousarray(np.moveaxis(Y[:, :n, idx], 0, -1).reshape(n, G * N))  # point-major samples
+        v = np.ascontiguousarray(np.moveaxis(Y[:, n:, idx], 0, -1).reshape(n, G * N))
+        omega = np.repeat([system.specs[p].omega for p in idx], N)
+        delta, rate = helical_mesh.dynamic_deflections(spec.families[helical_mesh.FAMILY], np.tile(psi, G), q, v,
+                                                       omega)
         for e, h in enumerate(names):
-            out[f"delta.{h}"][:, p] = delta[e]
-            out[f"ddelta.{h}"][:, p] = rate[e]
+            out[f"delta.{h}"][:, idx] = delta[e].reshape(G, N).T
+            out[f"ddelta.{h}"][:, idx] = rate[e].reshape(G, N).T
     return out
 
 
