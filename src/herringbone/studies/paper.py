@@ -226,7 +226,7 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     n_resp = 2 * 6 * (fid.response_transient + fid.response_recorded + fid.lyapunov_periods)
     tracked = 2 * 4 * n_bif + n_par + n_resp  # the weights of the parts below: 4 n_bif per frequency diagram
     # the primary-resonance part, continuations rather than point-periods, weighted by its measured share of
-    # the study's time at full fidelity (RESONANCE_SECONDS of about 135 s, 2026-12-24): a guide for the bar
+    # the study's time at full fidelity (RESONANCE_SECONDS, about 37 s of 123 s, 2026-12-24): a guide for the bar
     tracker = _Progress(progress, tracked * (1.0 + RESONANCE_SHARE / (1.0 - RESONANCE_SHARE)))
     sections = []
 

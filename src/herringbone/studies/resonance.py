@@ -433,9 +433,10 @@ def _bifurcation_findings(bifurcations: list[dict]) -> list[str]:
 
 
 #: Relative cost of the parts of :func:`resonance_sections` for its progress: their seconds at full fidelity on
-#: the 2-core machine (2026-12-24, idle), in the order they run. Their sum is :data:`RESONANCE_SECONDS`.
-RESONANCE_PARTS = (("multiple scales", 2.5), ("cross-validation", 14.6), ("reduced-model locus", 17.3),
-                   ("train branch", 4.9), ("train locus", 0.8))
+#: the 2-core machine (2026-12-24, 0.7.0, load average about 1), in the order they run. Their sum is
+#: :data:`RESONANCE_SECONDS`.
+RESONANCE_PARTS = (("multiple scales", 4.0), ("cross-validation", 14.8), ("reduced-model locus", 7.6),
+                   ("train branch", 9.0), ("train locus", 1.3))
 RESONANCE_SECONDS = sum(s for _, s in RESONANCE_PARTS)
 
 
