@@ -31,8 +31,9 @@ CLI = "from herringbone.cli import app; app()"
 
 
 def _uptime() -> str:
+    """The load averages over 1, 5 and 15 minutes."""
     try:
-        return Path("/proc/loadavg").read_text().split()[:3].__str__()
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
     except OSError:
         return "unknown"
 

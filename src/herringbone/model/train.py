@@ -459,6 +459,35 @@ def _input_torque(cfg: TrainConfig, ref: MeshRecord | None, k_ref: float, L: flo
     return float(t_in)
 
 
+def shaft_families(cfg, meshes: dict, t_in, speed, sense, ref_teeth_speed: float, gear_j: dict, topo, scales,
+                   c_ref: float) -> tuple:
+    """The shafts' element records and family blocks: each mesh's ISO low-load factor from its mean tangential load
+    (``meshes`` updated in place, when ``t_in`` > 0), the helices, the ball, roller and journal bearings.
+
+    Returns (helices, balls, rollers, families), the families in build order (for :func:`build_train` and a
+    planetary stage beside shafts, :mod:`herringbone.model.planetary.beside`).
+    """
+    k_ref, L = scales.k_ref, scales.length
+    shaft_of = cfg.station_shaft()
+    if t_in is not None and t_in > 0.0:  # ISO's low-load factor needs the mean tangential load of each helix
+        for name, rec in meshes.items():
+            if rec.spec.low_load_correction:
+                d_shaft = shaft_of[cfg.gear(rec.spec.driver[0]).station]
+                f_t = t_in / speed[d_shaft] / (rec.spec.n_helices * rec.geometry.r1)  # power through the shaft
+                meshes[name] = _mesh_record(cfg, rec.spec, f_t / rec.geometry.face_width)
+    helices = _helices(cfg, meshes, speed, sense, ref_teeth_speed, gear_j)
+    balls, rollers = _bearings(cfg, speed, sense, ref_teeth_speed)
+    families = {}
+    for name, items, build in ((helical_mesh.FAMILY, helices, lambda x: helical_mesh.build(x, topo, k_ref, c_ref, L)),
+                               (ball_bearing.FAMILY, balls, lambda x: ball_bearing.build(x, topo, k_ref, L)),
+                               (roller_bearing.FAMILY, rollers, lambda x: roller_bearing.build(x, topo, k_ref, L)),
+                               (journal_bearing.FAMILY, cfg.journal_bearings, lambda x: journal_bearing.build_from_config(
+                                   x, cfg, topo, speed, sense, ref_teeth_speed, scales))):
+        if items:
+            families[name] = build(items)
+    return helices, balls, rollers, families
+
+
 def build_train(cfg: TrainConfig) -> DynamicsSpec:
     """The dimensionless :class:`DynamicsSpec` of ``cfg``.
 
@@ -509,22 +538,8 @@ def build_train(cfg: TrainConfig) -> DynamicsSpec:
     c_ref = m_e * omega_n
 
     t_in = _input_torque(cfg, ref, k_ref, L, ref_shaft if ref is not None else None)
-    if t_in is not None and t_in > 0.0:  # ISO's low-load factor needs the mean tangential load of each helix
-        for name, rec in meshes.items():
-            if rec.spec.low_load_correction:
-                d_shaft = shaft_of[cfg.gear(rec.spec.driver[0]).station]
-                f_t = t_in / speed[d_shaft] / (rec.spec.n_helices * rec.geometry.r1)  # power through the shaft
-                meshes[name] = _mesh_record(cfg, rec.spec, f_t / rec.geometry.face_width)
-    helices = _helices(cfg, meshes, speed, sense, ref_teeth_speed, gear_j)
-    balls, rollers = _bearings(cfg, speed, sense, ref_teeth_speed)
-    families = {}
-    for name, items, build in ((helical_mesh.FAMILY, helices, lambda x: helical_mesh.build(x, topo, k_ref, c_ref, L)),
-                               (ball_bearing.FAMILY, balls, lambda x: ball_bearing.build(x, topo, k_ref, L)),
-                               (roller_bearing.FAMILY, rollers, lambda x: roller_bearing.build(x, topo, k_ref, L)),
-                               (journal_bearing.FAMILY, cfg.journal_bearings, lambda x: journal_bearing.build_from_config(
-                                   x, cfg, topo, speed, sense, ref_teeth_speed, scales))):
-        if items:
-            families[name] = build(items)
+    helices, balls, rollers, families = shaft_families(cfg, meshes, t_in, speed, sense, ref_teeth_speed, gear_j, topo,
+                                                       scales, c_ref)
     families = {n: families[n] for n in FAMILIES if n in families}
 
     S = topo.scale

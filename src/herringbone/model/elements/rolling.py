@@ -111,12 +111,19 @@ def observe(block: FamilyBlock, q: np.ndarray) -> dict:
 
 
 # ---- the dynamic part of the contract (NumPy, vectorised over N time samples) ----------------------------------
+def _angle_parts(block: FamilyBlock, idx, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two terms of theta_k = (theta_0 + 2 pi k / Z) + rho psi of the bearings ``idx`` (one element count Z):
+    (g, 1, Z) and (g, N, 1)."""
+    s = block.shared
+    z = int(s["n_balls"][idx[0]])
+    a = s["cage_phase"][idx][:, None, None] + 2.0 * np.pi * np.arange(z)[None, None, :] / z
+    return a, s["cage_ratio"][idx][:, None, None] * np.asarray(psi, dtype=float)[None, :, None]
+
+
 def element_angles_over(block: FamilyBlock, e: int, psi: np.ndarray) -> np.ndarray:
     """Angles theta_k = theta_0 + 2 pi k / Z + rho psi of bearing ``e`` at the phases ``psi`` (N,), (N, Z)."""
-    s = block.shared
-    z = int(s["n_balls"][e])
-    psi = np.asarray(psi, dtype=float)
-    return s["cage_phase"][e] + 2.0 * np.pi * np.arange(z)[None, :] / z + s["cage_ratio"][e] * psi[:, None]
+    a, r = _angle_parts(block, [e], psi)
+    return (a + r)[0]
 
 
 def dynamic_forces(block: FamilyBlock, psi: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -135,9 +142,7 @@ def dynamic_forces(block: FamilyBlock, psi: np.ndarray, q: np.ndarray) -> np.nda
         groups.setdefault((int(s["n_balls"][e]), float(s["exp"][e])), []).append(e)
     for (_, n), idx in groups.items():
         ix, iy = block.dof[idx, 0], block.dof[idx, 1]
-        z = int(s["n_balls"][idx[0]])
-        a = s["cage_phase"][idx][:, None, None] + 2.0 * np.pi * np.arange(z)[None, None, :] / z  # (g, 1, Z)
-        r = s["cage_ratio"][idx][:, None, None] * psi[None, :, None]  # (g, N, 1)
+        a, r = _angle_parts(block, idx, psi)  # (g, 1, Z), (g, N, 1)
         ca, sa, cr, sr = np.cos(a), np.sin(a), np.cos(r), np.sin(r)
         col = (slice(None), None, None)
         fx, fy = rolling_law_cs(q[ix], q[iy], ca * cr - sa * sr, sa * cr + ca * sr, p["kn"][idx][col],

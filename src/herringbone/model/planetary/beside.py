@@ -196,22 +196,8 @@ def build_with_stage(cfg: TrainConfig) -> DynamicsSpec:
     else:
         member_in = {v: k for k, v in p.central_members.items()}.get(ld.input_stations[0], "")
         t_in = _stage_input_torque(cfg, p, member_in, k_ref, L)
-    if t_in > 0.0:  # ISO's low-load factor needs the mean tangential load of each helix
-        for name, rec in meshes.items():
-            if rec.spec.low_load_correction:
-                d_shaft = shaft_of[cfg.gear(rec.spec.driver[0]).station]
-                f_t = t_in / speed[d_shaft] / (rec.spec.n_helices * rec.geometry.r1)
-                meshes[name] = tr._mesh_record(cfg, rec.spec, f_t / rec.geometry.face_width)
-    helices = tr._helices(cfg, meshes, speed, sense, ref_teeth_speed, gear_j)
-    balls, rollers = tr._bearings(cfg, speed, sense, ref_teeth_speed)
-    families = {}
-    for name, items, build in ((helical_mesh.FAMILY, helices, lambda x: helical_mesh.build(x, topo, k_ref, c_ref, L)),
-                               (ball_bearing.FAMILY, balls, lambda x: ball_bearing.build(x, topo, k_ref, L)),
-                               (roller_bearing.FAMILY, rollers, lambda x: roller_bearing.build(x, topo, k_ref, L)),
-                               (journal_bearing.FAMILY, cfg.journal_bearings, lambda x: journal_bearing.build_from_config(
-                                   x, cfg, topo, speed, sense, ref_teeth_speed, scales))):
-        if items:
-            families[name] = build(items)
+    helices, balls, rollers, families = tr.shaft_families(cfg, meshes, t_in, speed, sense, ref_teeth_speed, gear_j,
+                                                          topo, scales, c_ref)
     part = stage_part(cfg, p, topo, member_speed, ref_teeth_speed, scales)
     for name, blk in part.families.items():
         families[name] = merge_blocks(families[name], blk) if name in families else blk
