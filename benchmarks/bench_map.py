@@ -27,7 +27,7 @@ from bench_bifurcation import machine
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--n", type=int, default=100, help="grid points per axis")
-    ap.add_argument("--chunk", type=int, default=64)
+    ap.add_argument("--chunk", type=int, default=256)
     ap.add_argument("--steps-per-period", type=int, default=64)
     ap.add_argument("--transient", type=int, default=100)
     ap.add_argument("--recorded", type=int, default=40)

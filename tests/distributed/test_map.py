@@ -177,3 +177,28 @@ def test_map_command_on_a_tls_scheduler_with_the_users_certificates(serial, tls_
     assert "8 chunks computed now, 8 of 8 done" in r.output
     assert_same(open_map(tmp_path / "m.zarr"), serial)
     assert no_global_dask_state()
+
+
+def _worker_environ() -> dict:
+    return {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+
+
+def test_local_workers_run_without_dasks_malloc_trim_threshold(monkeypatch):
+    # Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536 in its workers by default (distributed.yaml,
+    # nanny.pre-spawn-environ), which turns off glibc's dynamic mmap threshold (mallopt(3)); the
+    # command's own cluster leaves it out and keeps Dask's one-thread BLAS settings. The dask
+    # configuration is left as it was.
+    import dask
+    import distributed  # noqa: F401  (loads the distributed configuration)
+
+    from herringbone.distributed.map import _dask_client
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    before = dask.config.get("distributed.nanny.pre-spawn-environ")
+    assert before["MALLOC_TRIM_THRESHOLD_"] == 65536  # Dask's default, which the command removes
+    with _dask_client(None, 1, None) as (client, threads):
+        env = client.submit(_worker_environ, pure=False).result()
+    assert env == {"MALLOC_TRIM_THRESHOLD_": None, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    assert threads == 1
+    assert dask.config.get("distributed.nanny.pre-spawn-environ") == before
+    assert no_global_dask_state()

@@ -133,3 +133,18 @@ def test_steps_below_rk4_stability_of_the_fastest_mode_are_refused():
     assert s.check_steps(445, y0[:, None]) == 445
     # refused before any compilation or step: the check runs in advance(), ahead of the kernel
     assert s.check_steps(10_000, y0[:, None]) == 445
+
+
+def test_a_function_is_probed_once_per_sizes(monkeypatch):
+    # the probe's verdict for (f, n_par, n_state) is kept: a second system of the same sizes is not probed,
+    # other sizes are (and are still refused when wrong)
+    from herringbone.systems import ode
+
+    ODESystem(stiff_oscillator, [[1.0, 2.0]], 1.0, ("x", "v"))
+    calls = []
+    real = ode._probe
+    monkeypatch.setattr(ode, "_probe", lambda *a: (calls.append(a[0]), real(*a)))
+    ODESystem(stiff_oscillator, [[3.0, 4.0, 5.0]], 2.0, ("x", "v"))
+    assert calls == []
+    assert "f never writes dy[2]" in _refused(stiff_oscillator, [[1.0]], 1.0, ("x", "v", "w"))
+    assert calls == [stiff_oscillator]

@@ -31,7 +31,7 @@ def map_(
     tls_cert: Annotated[Optional[Path], typer.Option(help="Client certificate (PEM) for a tls:// --scheduler.")] = None,
     tls_key: Annotated[Optional[Path], typer.Option(help="Client private key (PEM), unless --tls-cert holds it.")] = None,
     workers: Annotated[int, typer.Option(min=1, help="Workers of the local cluster.")] = 2,
-    chunk: Annotated[int, typer.Option(min=1, help="Points per task.")] = 64,
+    chunk: Annotated[int, typer.Option(min=1, help="Points per task, at most.")] = 256,
     steps_per_period: Annotated[int, typer.Option(min=16)] = 128,
     transient: Annotated[int, typer.Option(min=0)] = 300,
     recorded: Annotated[int, typer.Option(min=4)] = 100,

@@ -83,7 +83,7 @@ class MapSpec:
     y_range: tuple[float, float]
     ny: int
     settings: MapSettings = MapSettings()
-    chunk: int = 64
+    chunk: int = 256  # the command's --chunk default too (cli/map.py); benchmarks/README.md, bench_map.py
 
     def __post_init__(self):
         object.__setattr__(self, "config", as_run_config(self.config))
@@ -498,6 +498,14 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
+#: Dask configuration of the local cluster's worker processes: without Dask's default MALLOC_TRIM_THRESHOLD_
+#: (65536). Setting glibc's trim threshold turns off its dynamic mmap threshold (mallopt(3)), so every NumPy
+#: temporary above 128 KiB is a fresh mmap whose pages are faulted in and zeroed again at each use: a map's
+#: chunks then took 1.37-1.41x the time on this package's 2-core machine (benchmarks/README.md, bench_map.py).
+#: The workers keep Dask's OMP/MKL/OpenBLAS_NUM_THREADS = 1; a value set in the user's environment still wins.
+LOCAL_WORKER_ENVIRON = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
 @contextlib.contextmanager
 def _dask_client(scheduler: str | None, n_workers: int, tls: TLSFiles | None):
     """A ``distributed.Client`` that is never the global default (no dask configuration is left behind),
@@ -512,7 +520,9 @@ def _dask_client(scheduler: str | None, n_workers: int, tls: TLSFiles | None):
     cluster = None
     try:
         if scheduler is None:
-            with _sigint_ignored():
+            import dask
+
+            with _sigint_ignored(), dask.config.set(LOCAL_WORKER_ENVIRON):
                 cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                        dashboard_address="127.0.0.1:0", security=Security.temporary(),
                                        silence_logs=logging.CRITICAL)

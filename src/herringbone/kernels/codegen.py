@@ -61,7 +61,8 @@ import numba
 
 from . import train_template
 
-__all__ = ["kernel_module_name", "family_kernel", "kernel_source", "kernel_path", "train_kernel", "cache_dir"]
+__all__ = ["kernel_module_name", "family_kernel", "kernel_source", "kernel_path", "train_kernel", "cache_dir",
+           "source_hash", "load_generated", "defining_sources"]
 
 log = logging.getLogger(__name__)
 
@@ -153,13 +154,20 @@ def _dependencies(families: tuple[str, ...]) -> list[Path]:
         mod = family_kernel(fam)
         files.add(Path(mod.__file__))
         for f in _FUNCS:
-            defining = sys.modules[getattr(mod, f).py_func.__module__]
-            files.add(Path(defining.__file__))
-            for obj in vars(defining).values():
-                py = getattr(obj, "py_func", None)
-                if py is not None:
-                    files.add(Path(sys.modules[py.__module__].__file__))
+            files |= defining_sources(getattr(mod, f))
     return sorted(files)
+
+
+def defining_sources(func) -> set[Path]:
+    """The source file of the module that defines the compiled function ``func``, and those of the compiled
+    functions that module holds (which ``func`` may call; a re-exported function counts by its own file)."""
+    defining = sys.modules[func.py_func.__module__]
+    files = {Path(defining.__file__)}
+    for obj in vars(defining).values():
+        py = getattr(obj, "py_func", None)
+        if py is not None and getattr(sys.modules.get(py.__module__), "__file__", None):
+            files.add(Path(sys.modules[py.__module__].__file__))
+    return files
 
 
 def cache_dir() -> Path:
@@ -171,13 +179,19 @@ def cache_dir() -> Path:
 def kernel_path(families) -> Path:
     """Where the kernel of ``families`` is (or will be) written: a hash of all it depends on."""
     families = tuple(families)
+    return cache_dir() / f"train_kernel_{source_hash(kernel_source(families), _dependencies(families))}.py"
+
+
+def source_hash(text: str, files) -> str:
+    """20 hex digits of the SHA-256 of a generated module's ``text``, the names and contents of the source
+    ``files`` its machine code depends on, and the numba and Python versions."""
     h = hashlib.sha256()
-    h.update(kernel_source(families).encode())
-    for f in _dependencies(families):
+    h.update(text.encode())
+    for f in files:
         h.update(f.name.encode())
         h.update(f.read_bytes())
     h.update(f"numba {numba.__version__} python {sys.version}".encode())
-    return cache_dir() / f"train_kernel_{h.hexdigest()[:20]}.py"
+    return h.hexdigest()[:20]
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -220,15 +234,26 @@ def train_kernel(families) -> ModuleType:
     mod = _LOADED.get(families)
     if mod is not None:
         return mod
-    path = kernel_path(families)
-    if not path.exists():  # never rewritten once there: numba's cache index keys on the file's time stamp
+    mod = load_generated(kernel_path(families), lambda: kernel_source(families),
+                         f"the train kernel for {families or 'linear elements'}")
+    _LOADED[families] = mod
+    return mod
+
+
+def load_generated(path: Path, source, what: str) -> ModuleType:
+    """Import the generated module at ``path``, first writing ``source()`` there if it is absent.
+
+    The file is never rewritten once there (numba's cache index keys on its time stamp); an unwritable
+    cache folder is replaced by a private temporary one (compiled once per process, with a warning).
+    """
+    if not path.exists():
         try:
-            _write_atomic(path, kernel_source(families))
-        except OSError as err:  # an unwritable cache folder: a private temporary one (compiled once per process)
+            _write_atomic(path, source())
+        except OSError as err:
             path = Path(tempfile.mkdtemp(prefix="herringbone-kernels-")) / path.name
             log.warning("cannot write the kernel cache %s (%s); using %s", cache_dir(), err, path.parent)
-            _write_atomic(path, kernel_source(families))
-        log.info("wrote the train kernel for %s to %s", families or "linear elements", path)
+            _write_atomic(path, source())
+        log.info("wrote %s to %s", what, path)
     name = f"_herringbone_{path.stem}"
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
@@ -236,5 +261,4 @@ def train_kernel(families) -> ModuleType:
     t0 = time.perf_counter()
     spec.loader.exec_module(mod)
     log.debug("imported %s in %.2f s", path.name, time.perf_counter() - t0)
-    _LOADED[families] = mod
     return mod

@@ -7,7 +7,9 @@ step loop inside the compiled code, with the same recording and divergence contr
 the train kernel (:mod:`herringbone.kernels.train_template`). Nothing from the package is imported.
 
 Numba compiles this loop once per user function (functions are first-class
-arguments); such specialisations cannot be cached on disk.
+arguments) and cannot cache such a specialisation on disk; :mod:`herringbone.kernels.specialise`
+writes the text of these two functions with ``f`` fixed into a generated module that it can cache,
+for any function a module defines at its top level.
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ record; :func:`scalar_oscillator` is the right-hand side in the form of :mod:`he
 ``(x, v, Phi_00, Phi_01, Phi_10, Phi_11)`` (6 components; ``Phi' = [[0, 1], [-a, -c]] Phi`` with
 ``a = k + (1 + kappa cos psi) (a_dz [|x| > b] + a1 + 3 a3 x^2)``). The same compiled function thus serves
 the direct-integration sweeps and the Floquet analysis of a branch (:func:`variational_flow`), through the
-package's one compiled RK4 loop for user systems (``rk4_run_generic``; numba compiles it once per process for
-this function).
+package's one compiled RK4 loop for user systems (``rk4_run_generic``, with this function compiled in and
+cached on disk by :mod:`herringbone.kernels.specialise`).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from dataclasses import astuple, dataclass
 import numpy as np
 from numba import njit
 
-from ..kernels.generic_rk4 import rk4_run_generic
+from ..kernels.specialise import rk4_run
 from ..kernels.threads import threads_for
 
 __all__ = ["ScalarLaw", "scalar_oscillator", "variational_flow", "N_PARAMS"]
@@ -103,7 +103,7 @@ def variational_flow(law: ScalarLaw, w: np.ndarray, y0: np.ndarray, nu: int, ste
     out = np.empty((0, 6, P))
     diverged = np.full(P, -1, dtype=np.int64)
     with threads_for(P, steps):
-        rk4_run_generic(scalar_oscillator, Y, np.zeros(P), dt, int(steps), int(steps), int(steps) + 1, out, 0,
-                        diverged, 0, np.inf, law.params(w))
+        rk4_run(scalar_oscillator, Y, np.zeros(P), dt, int(steps), int(steps), int(steps) + 1, out, 0,
+                diverged, 0, np.inf, law.params(w))
     Y[:, diverged >= 0] = np.nan  # the loop stops a point at a non-finite state: its flow is undefined
     return Y[:2].copy(), Y[2:].T.reshape(P, 2, 2).copy()

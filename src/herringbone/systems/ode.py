@@ -31,7 +31,9 @@ names than the function writes, would silently read or write the wrong memory):
   guard leaves the buffers. This was preferred to requiring an explicit parameter count
   (which the user can get wrong in the same way) and to calling the pure-Python
   ``f.py_func`` (which may use numba-only features). A read guarded by a branch the probe
-  states do not take is not seen;
+  states do not take is not seen. A function that passed with ``n_par`` parameters and ``n``
+  states is not probed again in the process for those sizes (a continuation or sweep builds a
+  system per block of points: the probe calls cost more than the integration of a block);
 * ``advance`` refuses fewer than 16 steps per period, and fewer than RK4 stability needs
   for the fastest mode of the finite-difference Jacobian at the state where integration
   starts (:mod:`herringbone.systems.stepping`, checked once per step count).
@@ -45,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
-from ..kernels.generic_rk4 import rhs_generic, rk4_run_generic
+from ..kernels.specialise import rhs, rk4_run
 from ..kernels.threads import threads_for
 from .base import NamedStates
 from .stepping import MIN_STEPS, max_step_rate, steps_needed
@@ -55,6 +57,8 @@ __all__ = ["ODESystem"]
 #: Length of the guard zone behind each probed array.
 _GUARD = 64
 _SOURCE = "ODESystem"
+#: (f, n_par, n_state) of the functions that passed their probe in this process.
+_PROBED: set = set()
 
 
 def _refuse(problem: str):
@@ -225,7 +229,9 @@ class ODESystem(NamedStates):
             _refuse(f"period = {per}: must be positive and finite")
         names = checked_state_names(state_names, _refuse)
         p = np.ascontiguousarray(p)
-        _probe(f, p, per, len(names))
+        if (f, p.shape[0], len(names)) not in _PROBED:
+            _probe(f, p, per, len(names))
+            _PROBED.add((f, p.shape[0], len(names)))
         object.__setattr__(self, "f", f)
         object.__setattr__(self, "params", p)
         object.__setattr__(self, "period_", per)
@@ -266,13 +272,13 @@ class ODESystem(NamedStates):
                     f"(the minimum is {MIN_STEPS})")
         y = np.asarray(y, dtype=float).reshape(self.n_state, self.size)
         t = np.broadcast_to(np.asarray(t, dtype=float), (self.size,)).copy()
-        f0 = rhs_generic(self.f, t, np.ascontiguousarray(y), self.params)
+        f0 = rhs(self.f, t, np.ascontiguousarray(y), self.params)
         jac = np.empty((self.size, self.n_state, self.n_state))
         for j in range(self.n_state):
             eps = 1e-7 * (1.0 + np.abs(y[j]))
             yp = y.copy()
             yp[j] += eps
-            jac[:, :, j] = ((rhs_generic(self.f, t, np.ascontiguousarray(yp), self.params) - f0) / eps).T
+            jac[:, :, j] = ((rhs(self.f, t, np.ascontiguousarray(yp), self.params) - f0) / eps).T
         ok = np.all(np.isfinite(f0), axis=0) & np.all(np.isfinite(jac), axis=(1, 2))
         if not ok.any():
             return MIN_STEPS  # no linearisation anywhere (e.g. a non-finite start): nothing to judge
@@ -294,12 +300,12 @@ class ODESystem(NamedStates):
         dt = self.period_ / steps_per_period
         t_start = (psi0 / (2 * np.pi)) * self.period_ + step0 * dt
         with threads_for(y.shape[1], n_steps):
-            rk4_run_generic(self.f, y, t_start, dt, int(n_steps), int(steps_per_period), int(record_every), out,
-                            int(rec0), diverged_at, int(step0), float(limit), self.params)
+            rk4_run(self.f, y, t_start, dt, int(n_steps), int(steps_per_period), int(record_every), out,
+                    int(rec0), diverged_at, int(step0), float(limit), self.params)
 
     def rhs_at(self, psi: float, y: np.ndarray) -> np.ndarray:
         t = (psi / (2 * np.pi)) * self.period_
-        return rhs_generic(self.f, t, np.ascontiguousarray(y, dtype=float), self.params)
+        return rhs(self.f, t, np.ascontiguousarray(y, dtype=float), self.params)
 
     def tiled(self, k: int) -> "ODESystem":
         return ODESystem(self.f, np.tile(self.params, (1, k)), np.tile(self.period_, k), self.state_names,
