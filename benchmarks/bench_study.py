@@ -5,8 +5,9 @@ removed afterwards, also after an error or Ctrl-C), each in its own process with
 folder, interleaved ``--repeats`` times (before, after, before, ...). Each side first runs the study once at
 ``--fidelity tiny`` (the same kernels: it loads or compiles them, so that the timed runs measure the study, not
 numba's first compile). Prints the machine, the inputs, the wall time, the CPU time (user + system, the process
-and its children) and the peak resident memory of every run (``os.wait4``), the best of each side and the ratio
-after / before. Without git or the commit it measures this tree alone (``--before ''`` does that on purpose).
+and its children) and the peak resident memory of every run: the largest single process's (``os.wait4``) and
+the largest sum over the study's process and its children (the figure worker), sampled from ``/proc`` every
+0.1 s; the best of each side and the ratio after / before. Without git or the commit it measures this tree alone (``--before ''`` does that on purpose).
 
 Run: ``.venv/bin/python benchmarks/bench_study.py [--before COMMIT] [--repeats 1] [--fidelity full]``.
 """
@@ -20,6 +21,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -60,6 +62,36 @@ def worktree(commit: str):
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _tree_rss_mib(pid: int) -> float:
+    """Resident memory of process ``pid`` and its children (one level, as the study's figure worker), MiB."""
+    total = 0
+    pids = [pid]
+    try:
+        pids += [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        pass
+    for p in pids:
+        try:
+            for line in Path(f"/proc/{p}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    total += int(line.split()[1])
+        except OSError:
+            pass
+    return total / 1024
+
+
+class _TreeSampler(threading.Thread):
+    """The peak of :func:`_tree_rss_mib` of ``pid`` while it runs (every ``interval`` s)."""
+
+    def __init__(self, pid: int, interval: float = 0.1):
+        super().__init__(daemon=True)
+        self.pid, self.interval, self.peak, self.stop = pid, interval, 0.0, threading.Event()
+
+    def run(self) -> None:
+        while not self.stop.wait(self.interval):
+            self.peak = max(self.peak, _tree_rss_mib(self.pid))
+
+
 def run_study(src: Path, fidelity: str) -> dict:
     """One ``study paper --no-cache`` of the package in ``src``; wall, CPU seconds and peak RSS of the process."""
     out = Path(tempfile.mkdtemp(prefix="bench-study-out-"))
@@ -68,14 +100,19 @@ def run_study(src: Path, fidelity: str) -> dict:
     try:
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        sampler = _TreeSampler(proc.pid)
+        sampler.start()
         _, status, usage = os.wait4(proc.pid, 0)
+        sampler.stop.set()
+        sampler.join()
         wall = time.perf_counter() - t0
         err = proc.stderr.read().decode(errors="replace")
         proc.stderr.close()
         proc.returncode = os.waitstatus_to_exitcode(status)
         if proc.returncode != 0:
             raise RuntimeError(f"the study of {src} failed (exit {proc.returncode}):\n{err[-2000:]}")
-        return {"wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime, "peak_rss_mib": usage.ru_maxrss / 1024}
+        return {"wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime, "peak_rss_mib": usage.ru_maxrss / 1024,
+                "peak_tree_rss_mib": sampler.peak}
     finally:
         shutil.rmtree(out, ignore_errors=True)
 
@@ -99,8 +136,8 @@ def main() -> int:
         for name in order:
             r = {"side": name, **run_study(sides[name], args.fidelity)}
             info["runs"].append(r)
-            print(f"{name:6s}: {r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU, peak RSS {r['peak_rss_mib']:.0f} MiB",
-                  flush=True)
+            print(f"{name:6s}: {r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU, peak RSS {r['peak_rss_mib']:.0f} MiB "
+                  f"(one process), {r['peak_tree_rss_mib']:.0f} MiB (with its children, sampled)", flush=True)
     best = {s: min(r["wall_s"] for r in info["runs"] if r["side"] == s) for s in sides}
     info["best_wall_s"] = best
     info["load_after"] = _uptime()
