@@ -71,7 +71,7 @@ def study_paper(
     _announce(plan)
     with _progress_bar("study paper") as bar:
         task = bar.add_task("study", total=None)
-        run_paper_study(output, fidelity=fidelity, config=config, cache=cache, figure_worker=True,
+        run_paper_study(output, fidelity=fidelity, config=config, cache=cache,
                         progress=lambda done, total: bar.update(task, completed=done, total=total))
     path = write_report(output)
     out.print(f"[green]wrote {path}[/] (figures in {output}/figures, data in {output}/data)")

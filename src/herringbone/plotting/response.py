@@ -8,8 +8,6 @@ name or 1-based position (the paper's lines 1 and 2 are helices 1 and 2); defaul
 
 from __future__ import annotations
 
-from functools import partial
-
 import matplotlib
 
 matplotlib.use("Agg", force=False)
@@ -18,16 +16,6 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 __all__ = ["plot_response_overview", "plot_wavelet", "plot_study_histories"]
-
-
-def _over(x, scale):
-    """x / scale (an axis conversion that a pickled figure can carry, unlike a lambda)."""
-    return x / scale
-
-
-def _times(x, scale):
-    """x * scale."""
-    return x * scale
 
 
 def _helices(ds: xr.Dataset, helices) -> list[str]:
@@ -67,7 +55,7 @@ def plot_response_overview(ds: xr.Dataset, *, history_periods: float = 20, helic
         row[2].set_xlabel("frequency [cycles per unit tau]")
         row[2].set_ylabel("amplitude of x")
         row[2].set_title(f"helix {line}: spectrum")
-        top = row[2].secondary_xaxis("top", functions=(partial(_over, scale=f_exc), partial(_times, scale=f_exc)))
+        top = row[2].secondary_xaxis("top", functions=(lambda f: f / f_exc, lambda o: o * f_exc))
         top.set_xlabel("order of the excitation frequency")
     omega = float(ds.attrs["frequency_ratio"])
     fig.suptitle(title or f"omega_e = {omega:.4g}: {ds.attrs['regime']}; {_contact_text(ds)}")

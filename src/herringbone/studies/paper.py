@@ -204,31 +204,20 @@ def _scales(spec) -> dict[str, float]:
 
 
 def run_paper_study(out: str | Path, *, fidelity: str = "full", config: HerringboneConfig | None = None,
-                    progress: ProgressCallback | None = None, cache: bool = True, figure_worker: bool = False) -> Path:
+                    progress: ProgressCallback | None = None, cache: bool = True) -> Path:
     """Run every numerical study of the paper; write figures, data and ``summary.json`` under ``out``.
 
     Returns the path of ``summary.json``. Build the HTML with :func:`herringbone.report.write_report`.
     With ``cache`` (default), every sweep and batch of responses is kept in ``out/.cache`` under the hash
     of its inputs and of the package's source (:mod:`herringbone.studies.cache`): rerunning the study after
-    a change recomputes only the computations whose inputs changed. With ``figure_worker``, the figures are
-    drawn in a worker process while the study computes (:class:`herringbone.studies.output.Writer`; the
-    ``herringbone study`` command does this; a calling script then needs the ``if __name__ == "__main__":``
-    guard).
+    a change recomputes only the computations whose inputs changed.
     """
     if fidelity not in FIDELITY:
         raise ValueError(f"fidelity = {fidelity!r} must be one of {', '.join(FIDELITY)}")
     fid = FIDELITY[fidelity]
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    with Writer(out, background=figure_worker) as w:  # every figure is on disk before the summary names it
-        summary = _study(w, out, fid, fidelity, config, progress, cache)
-    from ..io.atomic import write_text  # written whole or not at all
-
-    return write_text(out / "summary.json", json.dumps(summary, indent=1, default=float))
-
-
-def _study(w: Writer, out: Path, fid, fidelity: str, config, progress, cache: bool) -> dict:
-    """The sections of :func:`run_paper_study`, figures and data written through ``w``; returns the summary."""
+    w = Writer(out)
     store = StudyCache(out, enabled=cache)
     printed = config or load_config("paper")
     repro = with_values(printed, REPRODUCTION)
@@ -401,4 +390,6 @@ def _study(w: Writer, out: Path, fid, fidelity: str, config, progress, cache: bo
         ],
         "boundaries": {k: our_boundaries(b) for k, b in bifs.items()},
     }
-    return summary
+    from ..io.atomic import write_text  # written whole or not at all
+
+    return write_text(out / "summary.json", json.dumps(summary, indent=1, default=float))
