@@ -498,7 +498,7 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
-#: Dask configuration of the local cluster's worker processes: without Dask's default MALLOC_TRIM_THRESHOLD_
+#: Dask configuration of the local cluster's worker processes: without Dask's default ``MALLOC_TRIM_THRESHOLD_``
 #: (65536). Setting glibc's trim threshold turns off its dynamic mmap threshold (mallopt(3)), so every NumPy
 #: temporary above 128 KiB is a fresh mmap whose pages are faulted in and zeroed again at each use: a map's
 #: chunks then took 1.37-1.41x the time on this package's 2-core machine (benchmarks/README.md, bench_map.py).
