@@ -99,6 +99,9 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=0, help="threads for both (default: numba's thread count)")
     ap.add_argument("--variants", action="store_true",
                     help="also time the yardstick with its topology read at run time, and plain C (no intrinsics)")
+    ap.add_argument("--block", type=int, default=0,
+                    help="points per kernel block at most (default: herringbone.kernels.codegen.BLOCK; another "
+                         "value generates and compiles another kernel)")
     ap.add_argument("--json", metavar="PATH", help="also write the numbers to this JSON file")
     args = ap.parse_args(argv)
     for name in ("points", "steps_per_period", "periods", "repeats"):
@@ -115,6 +118,12 @@ def main(argv=None) -> int:
     spp = args.steps_per_period
     n_steps = args.periods * spp
 
+    from herringbone.kernels import codegen
+
+    if args.block < 0:
+        ap.error(f"--block = {args.block} is out of range; valid: an integer >= 1 (0: the package's default)")
+    if args.block:
+        codegen.BLOCK = args.block  # read when the kernel source is generated (its file name hashes the text)
     batch, y0 = sweep_batch(args.points, *args.sweep)
     arrays = pack(batch)
     runners = {"numba": make_runner(batch, y0, n_steps, spp)}
@@ -142,8 +151,6 @@ def main(argv=None) -> int:
           f"{mach['usable_cpus']} usable CPUs; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}"
           if load else f"  machine : {mach['cpu']}")
     print(f"  software: Python {mach['python']}, NumPy {mach['numpy']}, numba {mach['numba']}")
-    from herringbone.kernels import codegen
-
     print(f"  numba kernel  : blocks of up to {codegen.BLOCK} points, families {', '.join(batch.kernel.FAMILIES)}; "
           f"{numba.config.NUMBA_NUM_THREADS} numba threads available")
     for label, yard in builds.items():
