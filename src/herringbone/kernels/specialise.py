@@ -60,26 +60,34 @@ def module_source(modname: str, name: str) -> str:
             f"from {modname} import {name} as f\n\n\n" + "\n\n".join(body))
 
 
-def module_path(f) -> Path | None:
-    """Where the generated module of ``f`` is (or will be) written, or None where ``f`` is not importable."""
+def _generated(f) -> tuple[Path, str, str] | None:
+    """``(path, source, name)`` of the generated module of ``f``, or None where ``f`` is not importable."""
     where = _importable(f)
     if where is None:
         return None
+    text = module_source(*where)
     files = sorted({Path(__file__), Path(generic_rk4.__file__)} | codegen.defining_sources(f))
-    return codegen.cache_dir() / f"rk4_{where[1]}_{codegen.source_hash(module_source(*where), files)}.py"
+    path = codegen.cache_dir() / f"rk4_{where[1]}_{codegen.source_hash(text, files)}.py"
+    return path, text, f"{where[0]}.{where[1]}"
+
+
+def module_path(f) -> Path | None:
+    """Where the generated module of ``f`` is (or will be) written, or None where ``f`` is not importable."""
+    gen = _generated(f)
+    return None if gen is None else gen[0]
 
 
 def cached_module(f) -> ModuleType | None:
     """The generated module with ``rk4_run`` and ``rhs`` for ``f``, or None where ``f`` is not importable."""
     if f in _LOADED:
         return _LOADED[f]
-    path = module_path(f)
-    mod = None
-    if path is not None:
-        where = _importable(f)
-        mod = codegen.load_generated(path, lambda: module_source(*where), f"the RK4 loop of {where[0]}.{where[1]}")
-    else:
+    gen = _generated(f)
+    if gen is None:
         log.debug("%r is not a top-level function of an importable module: the generic RK4 loop (not cached)", f)
+        mod = None
+    else:
+        path, text, name = gen
+        mod = codegen.load_generated(path, lambda: text, f"the RK4 loop of {name}")
     _LOADED[f] = mod
     return mod
 
