@@ -161,15 +161,16 @@ def mesh_observables(system, psi: np.ndarray, Y: np.ndarray, full=None) -> dict[
     for p, spec in enumerate(system.specs):
         groups.setdefault(id(spec.families[helical_mesh.FAMILY]), []).append(p)
     for idx in groups.values():
-        spec, G, n = system.specs[idx[0]], len(idx), system.specs[idx[0]].n_dof
-        q = np.ascontiguousarray(np.moveaxis(Y[:, :n, idx], 0, -1).reshape(n, G * N))  # point-major samples
-        v = np.ascontiguousarray(np.moveaxis(Y[:, n:, idx], 0, -1).reshape(n, G * N))
-        omega = np.repeat([system.specs[p].omega for p in idx], N)
-        delta, rate = helical_mesh.dynamic_deflections(spec.families[helical_mesh.FAMILY], np.tile(psi, G), q, v,
+        spec = system.specs[idx[0]]
+        n = spec.n_dof
+        rec = Y if len(idx) == system.size else Y[:, :, idx]  # (N, 2 n, G); the mesh DOFs alone are gathered
+        omega = np.array([system.specs[p].omega for p in idx])
+        delta, rate = helical_mesh.dynamic_deflections(spec.families[helical_mesh.FAMILY], psi[:, None],
+                                                       rec[:, :n].transpose(1, 0, 2), rec[:, n:].transpose(1, 0, 2),
                                                        omega)
         for e, h in enumerate(names):
-            out[f"delta.{h}"][:, idx] = delta[e].reshape(G, N).T
-            out[f"ddelta.{h}"][:, idx] = rate[e].reshape(G, N).T
+            out[f"delta.{h}"][:, idx] = delta[e]
+            out[f"ddelta.{h}"][:, idx] = rate[e]
     return out
 
 

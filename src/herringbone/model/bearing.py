@@ -650,7 +650,16 @@ def bearing_tangent_stiffness(x, y, angles, K_n: float, clearance: float,
         Shape ``broadcast_shape + (2, 2)`` [N/m], ``[[dFx/dx, dFx/dy], [dFy/dx, dFy/dy]]``.
     """
     k, c_r, n = _check_law(K_n, clearance, exponent)
-    d, c, s = _deflections(x, y, angles, c_r)
+    a = _angles(angles)
+    return rolling_tangent_cs(x, y, np.cos(a), np.sin(a), k, c_r, n)
+
+
+def rolling_tangent_cs(x, y, c, s, k, c_r, n) -> np.ndarray:
+    """The tangent of :func:`bearing_tangent_stiffness` without its argument checks, the cosines ``c`` and sines
+    ``s`` of the angles given (..., Z); ``k`` and ``c_r`` may broadcast against ``x[..., None]`` as in
+    :func:`rolling_law`. Shape ``broadcast_shape + (2, 2)``."""
+    xb, yb = np.asarray(x, dtype=float)[..., None], np.asarray(y, dtype=float)[..., None]
+    d = xb * c + yb * s - c_r
     dp = np.maximum(d, 0.0)
     kb = n * k * np.where(d > 0.0, dp ** (n - 1.0), 0.0)
     kxx = np.sum(kb * c * c, axis=-1)

@@ -218,24 +218,33 @@ def stiffness(block: FamilyBlock, psi: np.ndarray) -> np.ndarray:
     return kap
 
 
+def _per_helix(a: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """An (n,) array of the helices shaped (n, 1, ...) to broadcast against samples of ``psi``'s shape."""
+    return a.reshape(a.shape[:1] + (1,) * psi.ndim)
+
+
 def transmission_error(block: FamilyBlock, psi: np.ndarray, omega) -> tuple[np.ndarray, np.ndarray]:
     """e(psi) and de/dtau of every helix, each (n, N): e sin(r psi + phi) plus the curves' series.
 
     de/dtau = e r omega cos(r psi + phi) + sum_k k rho omega (b_k cos(k rho psi) - a_k sin(k rho psi)).
-    ``psi`` (N,); ``omega`` a float or an (N,) array.
+    ``psi`` (N,); ``omega`` a float or an (N,) array. More generally ``psi`` of any shape S and ``omega``
+    broadcastable against it give e of shape (n, *S) and de of the broadcast shape (e.g. ``psi`` (N, 1) and
+    ``omega`` (G,): de (n, N, G), each column the numbers of its omega alone, to the last bit).
     """
     p, s = block.per_point, block.shared
-    ph = _mesh_phase(block, psi) + s["te_phase"][:, None]
-    e = p["te_amp"][:, None] * np.sin(ph)
-    de = p["te_amp"][:, None] * s["freq_ratio"][:, None] * omega * np.cos(ph)
+    psi = np.asarray(psi, dtype=float)
+    ph = _per_helix(s["freq_ratio"], psi) * psi[None] + _per_helix(s["te_phase"], psi)
+    e = _per_helix(p["te_amp"], psi) * np.sin(ph)
+    de = _per_helix(p["te_amp"], psi) * _per_helix(s["freq_ratio"], psi) * omega * np.cos(ph)
     te_a, te_b = p.get("te_a"), p.get("te_b")
     if te_a is not None and te_a.shape[1]:
-        rho = s["te_rate"][:, None]
-        th = rho * np.asarray(psi, dtype=float)[None, :]
+        rho = _per_helix(s["te_rate"], psi)
+        th = rho * psi[None]
         for k in range(te_a.shape[1]):
             ck, sk = np.cos((k + 1) * th), np.sin((k + 1) * th)
-            e = e + te_a[:, k, None] * ck + te_b[:, k, None] * sk
-            de = de + (k + 1) * rho * omega * (te_b[:, k, None] * ck - te_a[:, k, None] * sk)
+            a_k, b_k = _per_helix(te_a[:, k], psi), _per_helix(te_b[:, k], psi)
+            e = e + a_k * ck + b_k * sk
+            de = de + (k + 1) * rho * omega * (b_k * ck - a_k * sk)
     return e, de
 
 
@@ -244,13 +253,15 @@ def dynamic_deflections(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: n
     """delta = G q - e0 - e(psi) and delta' = G v - de/dtau, each (n, N) (:func:`transmission_error`).
 
     ``psi`` (N,), ``q`` and ``v = dq/dtau`` (n_dof, N); ``omega`` the excitation frequency omega_e,
-    a float or an (N,) array aligned with the samples.
+    a float or an (N,) array aligned with the samples. Samples on more axes: ``q``, ``v`` (n_dof, *S) with
+    ``psi`` and ``omega`` broadcastable to S (records of G points: ``psi`` (N, 1), ``omega`` (G,), S = (N, G)).
     """
     p = block.per_point
-    gq = np.einsum("ek,ekN->eN", p["g"], q[block.dof])
-    gv = np.einsum("ek,ekN->eN", p["g"], v[block.dof])
+    psi = np.asarray(psi, dtype=float)
+    gq = np.einsum("ek,ek...->e...", p["g"], q[block.dof])
+    gv = np.einsum("ek,ek...->e...", p["g"], v[block.dof])
     e, de = transmission_error(block, psi, omega)
-    return gq - p["e0"][:, None] - e, gv - de
+    return gq - _per_helix(p["e0"], psi) - e, gv - de
 
 
 def _elastic_and_damping(block: FamilyBlock, psi, q, v, omega):

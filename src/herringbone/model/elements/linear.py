@@ -73,13 +73,21 @@ class LinearTable:
                 A[j, i] += v * a * b
         return A
 
+    def _assembled(self, which: str, n: int) -> np.ndarray:
+        """A copy of the matrix of ``self.k`` or ``self.c`` (``which``), assembled once per table and n (a table is
+        immutable: a static solve asks for K at every Newton iteration)."""
+        memo = self.__dict__.setdefault("_memo", {})  # not a field: dataclass equality and repr ignore it
+        if (which, n) not in memo:
+            memo[which, n] = self._assemble(getattr(self, which), n)
+        return memo[which, n].copy()
+
     def stiffness_matrix(self, n: int) -> np.ndarray:
         """K_bar (n, n) of the linear elements."""
-        return self._assemble(self.k, n)
+        return self._assembled("k", n)
 
     def damping_matrix(self, n: int) -> np.ndarray:
         """C_bar (n, n) of the linear elements."""
-        return self._assemble(self.c, n)
+        return self._assembled("c", n)
 
 
 def linear_table(elements: list[LinearElement], scale: np.ndarray, k_ref: float, c_ref: float) -> LinearTable:

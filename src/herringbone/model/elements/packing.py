@@ -28,9 +28,11 @@ def same(items: Sequence, what: str, get: Callable, dtype=None) -> np.ndarray:
     ValueError
         Naming the first point that differs and ``what``.
     """
-    ref = np.asarray(get(items[0]))
+    first = get(items[0])
+    ref = np.asarray(first)
     for k, s in enumerate(items[1:], start=1):
-        if not np.array_equal(np.asarray(get(s)), ref):
+        value = get(s)
+        if value is not first and not np.array_equal(np.asarray(value), ref):  # points of one spec share the object
             raise ValueError(f"point {k} differs from point 0 in '{what}', which all points of a batch must share; "
                              "integrate such points in separate batches")
     return np.array(ref, dtype=dtype, order="C")

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bearing import bearing_force, bearing_tangent_stiffness, rolling_law_cs
+from ..bearing import bearing_tangent_stiffness, rolling_law_cs, rolling_tangent_cs
 from .base import FamilyBlock
 
 __all__ = ["RollingBearing", "build_block", "static_force", "static_tangent", "with_clearance_scale", "observe"]
@@ -75,13 +75,27 @@ def element_angles(block: FamilyBlock, e: int, psi: float = 0.0) -> np.ndarray:
     return s["cage_phase"][e] + 2.0 * np.pi * np.arange(z) / z + s["cage_ratio"][e] * psi
 
 
+def _static_groups(block: FamilyBlock) -> list[tuple[np.ndarray, float, np.ndarray, np.ndarray]]:
+    """The bearings of equal element count and exponent, evaluated together at psi = 0: (indices (g,), exponent,
+    cos and sin of their element angles (g, Z))."""
+    groups: dict[tuple[int, float], list[int]] = {}
+    for e in range(len(block)):
+        groups.setdefault((int(block.shared["n_balls"][e]), float(block.shared["exp"][e])), []).append(e)
+    out = []
+    for (_, n), idx in groups.items():
+        a = np.stack([element_angles(block, e) for e in idx])
+        out.append((np.array(idx, dtype=np.int64), n, np.cos(a), np.sin(a)))
+    return out
+
+
 def forces(block: FamilyBlock, q: np.ndarray) -> np.ndarray:
     """Static (psi = 0) restoring forces (Fx, Fy) of every bearing, (n, 2)."""
-    p, s = block.per_point, block.shared
+    p = block.per_point
     out = np.zeros((len(block), 2))
-    for e in range(len(block)):
-        ix, iy = block.dof[e]
-        out[e] = bearing_force(q[ix], q[iy], element_angles(block, e), p["kn"][e], p["clear"][e], s["exp"][e])
+    for idx, n, c, s in _static_groups(block):
+        d = block.dof[idx]
+        fx, fy = rolling_law_cs(q[d[:, 0]], q[d[:, 1]], c, s, p["kn"][idx][:, None], p["clear"][idx][:, None], n)
+        out[idx, 0], out[idx, 1] = fx, fy
     return out
 
 
@@ -92,12 +106,13 @@ def static_force(block: FamilyBlock, q: np.ndarray) -> np.ndarray:
 
 
 def static_tangent(block: FamilyBlock, q: np.ndarray, n_dof: int) -> np.ndarray:
-    p, s = block.per_point, block.shared
+    p = block.per_point
     J = np.zeros((n_dof, n_dof))
-    for e in range(len(block)):
-        d = block.dof[e]
-        J[np.ix_(d, d)] += bearing_tangent_stiffness(q[d[0]], q[d[1]], element_angles(block, e), p["kn"][e],
-                                                     p["clear"][e], s["exp"][e])
+    for idx, n, c, s in _static_groups(block):
+        d = block.dof[idx]
+        k = rolling_tangent_cs(q[d[:, 0]], q[d[:, 1]], c, s, p["kn"][idx][:, None], p["clear"][idx][:, None], n)
+        for g, e in enumerate(idx):
+            J[np.ix_(block.dof[e], block.dof[e])] += k[g]
     return J
 
 
