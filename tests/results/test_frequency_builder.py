@@ -46,14 +46,16 @@ def test_a_frequency_out_of_range_is_refused():
 
 
 def test_static_start_solves_each_static_problem_once_with_the_same_bits(monkeypatch):
-    """Three frequencies of one spec share a solve; a spec with another mesh damping (its own family block) gets its
-    own, though its statics are equal; every state equals the point's own solve (train_statics, one spec a call)."""
+    """Three frequencies of one spec and a spec with another mesh damping (which statics does not read) share a
+    solve; a spec with another backlash gets its own; every state equals the point's own solve (train_statics,
+    one spec a call)."""
     from herringbone.systems import train_statics
 
     run = load_run("paper", {"bearings.cage": "frozen"})
     base = run.spec()
-    other = run.with_values({"mesh.damping_ratio": 0.11}).spec()
-    specs = [base.at_excitation(w) for w in (0.7, 1.3, 2.1)] + [other]
+    damped = run.with_values({"mesh.damping_ratio": 0.11}).spec()
+    other = run.with_values({"mesh.half_backlash_um": 3.0}).spec()
+    specs = [base.at_excitation(w) for w in (0.7, 1.3, 2.1)] + [damped, other]
     guess = train_statics.static_equilibrium(base).q * 0.9
     own = np.stack([train_statics.static_equilibrium(s, q0=guess).state for s in specs], axis=1)
     calls = []

@@ -41,7 +41,7 @@ from .classify import MotionClass
 from .lyapunov import largest_lyapunov
 from .multifrequency import classify_multifrequency
 
-__all__ = ["PipelineSettings", "Collector", "PointsRun", "static_start", "static_objects", "mesh_observables", "helix_names",
+__all__ = ["PipelineSettings", "Collector", "PointsRun", "static_start", "mesh_observables", "helix_names",
            "bearing_names", "forcing_frequencies", "dynamic_outputs", "integrate_points", "classify_points",
            "lyapunov_points",
            "evaluate_batch", "pick_element", "ROLLING_FAMILIES"]
@@ -181,27 +181,19 @@ def dynamic_outputs(spec, psi: np.ndarray, q: np.ndarray, v: np.ndarray) -> dict
     return spec.observe_dynamic(psi, q, v)
 
 
-def static_objects(spec) -> tuple:
-    """What decides a spec's static equilibrium: its topology, linear elements, constant load, rigid modes and family
-    blocks (:func:`~herringbone.systems.train_statics.static_equilibrium` reads nothing else; not the excitation
-    frequency). Specs holding the same objects (the :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation`
-    variants of one spec whose families have no speed-dependent statics) have the same static equilibrium."""
-    return (spec.topology, spec.linear, spec.f_const, spec.rigid_modes, *spec.families.values())
-
-
 def static_start(specs: Sequence, guess: np.ndarray | None = None) -> np.ndarray:
     """Static equilibrium states (q, q' = 0) of every spec, shape (2 n_dof, P).
 
     ``guess`` (n_dof,) starts every solve (the same guess for all points keeps results
-    independent of batching). Specs with the same :func:`static_objects` share one solve (the
-    same state, bit for bit, as their own solves). A point whose solve does not converge starts
-    from its best iterate, with a warning.
+    independent of batching). Specs with the same :func:`~herringbone.systems.train_statics.static_key` (the
+    points of a frequency sweep, or of a damping sweep) share one solve (the same state, bit for bit, as their
+    own solves). A point whose solve does not converge starts from its best iterate, with a warning.
     """
-    from ..systems.train_statics import static_equilibrium
+    from ..systems.train_statics import static_equilibrium, static_key
 
     states, solved = [], {}
     for k, s in enumerate(specs):
-        key = tuple(map(id, static_objects(s)))  # the specs are referenced by the list: the ids stay unique
+        key = static_key(s)  # one guess for the call: it needs no place in the key
         if key not in solved:
             eq = static_equilibrium(s, q0=guess)
             if not eq.success:

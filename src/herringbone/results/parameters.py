@@ -172,22 +172,23 @@ def static_initial(system) -> np.ndarray:
 class StaticStarts:
     """:func:`static_initial` that solves each distinct static problem of a sweep once, over all its calls.
 
-    Specs with the same :func:`~herringbone.analysis.pipeline.static_objects` (the
+    Specs with the same :func:`~herringbone.systems.train_statics.static_key` (the
     :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation` variants of a frequency sweep whose families have no
-    speed-dependent statics) share one solve, and get the same state as their own solve would give, bit for bit.
-    The objects are kept referenced, so that their ids stay unique while cached.
+    speed-dependent statics, the points of a damping sweep) share one solve, and get the same state as their own
+    solve would give, bit for bit.
     """
 
     def __init__(self):
-        self._states: dict[tuple, tuple] = {}
+        self._states: dict[tuple, np.ndarray] = {}
 
     def __call__(self, system) -> np.ndarray:
-        from ..analysis.pipeline import static_objects, static_start
+        from ..analysis.pipeline import static_start
+        from ..systems.train_statics import static_key
 
-        keys = [tuple(map(id, static_objects(s))) for s in system.specs]
+        keys = [static_key(s) for s in system.specs]
         todo = {k: s for k, s in zip(keys, system.specs) if k not in self._states}
         if todo:
             solved = static_start(list(todo.values()))
-            for j, (k, s) in enumerate(todo.items()):
-                self._states[k] = (static_objects(s), solved[:, j].copy())
-        return np.ascontiguousarray(np.stack([self._states[k][1] for k in keys], axis=1))
+            for j, k in enumerate(todo):
+                self._states[k] = solved[:, j].copy()
+        return np.ascontiguousarray(np.stack([self._states[k] for k in keys], axis=1))

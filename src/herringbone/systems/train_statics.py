@@ -25,7 +25,7 @@ from ..model.elements import FAMILIES, helical_mesh
 from ..model.gyroscopic import gyroscopic_modes
 from ..model.spec import DynamicsSpec
 
-__all__ = ["TrainEquilibrium", "TrainModes", "static_equilibrium", "modal_analysis", "gyroscopic_matrix"]
+__all__ = ["TrainEquilibrium", "TrainModes", "static_equilibrium", "static_key", "modal_analysis", "gyroscopic_matrix"]
 
 _ROLLING = ("ball_bearing", "roller_bearing")
 
@@ -115,6 +115,33 @@ def _shift_along_bearing_loads(spec: DynamicsSpec, loaded: DynamicsSpec, q: np.n
             q[topo.shaft_dofs(shaft, "x")] += shift[0]
             q[topo.shaft_dofs(shaft, "y")] += shift[1]
     return q
+
+
+def _array_key(a) -> tuple:
+    a = np.asarray(a)
+    return (a.dtype.str, a.shape, a.tobytes())
+
+
+def static_key(spec: DynamicsSpec) -> tuple:
+    """A hashable key of everything :func:`static_equilibrium` reads: specs with equal keys have the same static
+    equilibrium, bit for bit (the same Newton iterates).
+
+    The topology's nodes (masses, shafts, directions) and radii, the masses, the constant load, the rigid modes,
+    the linear elements' stiffness (not their damping), and every family block's DOFs and arrays except those its
+    module lists in ``STATIC_UNUSED`` (arrays the family's static contract, ``static_force``, ``static_tangent``,
+    ``observe`` and ``with_clearance_scale``, never reads: a mesh's damping, stiffness harmonics, transmission
+    error). Not the excitation frequency: a frequency sweep's points share one key, and so do the points of a
+    damping sweep.
+    """
+    topo, lin = spec.topology, spec.linear
+    parts = [topo.nodes, tuple(sorted(topo.scale_radius.items())), _array_key(spec.mass), _array_key(spec.f_const),
+             _array_key(spec.rigid_modes), tuple(_array_key(getattr(lin, f)) for f in ("i", "j", "gi", "gj", "k"))]
+    for name, blk in spec.families.items():
+        unused = getattr(FAMILIES[name], "STATIC_UNUSED", ())
+        parts.append((name, _array_key(blk.dof),
+                      tuple((k, _array_key(v)) for k, v in sorted(blk.per_point.items()) if k not in unused),
+                      tuple((k, _array_key(v)) for k, v in sorted(blk.shared.items()) if k not in unused)))
+    return tuple(parts)
 
 
 def static_equilibrium(spec: DynamicsSpec, tol: float = 1e-10, max_iter: int = 200,

@@ -36,6 +36,9 @@ from .base import FamilyBlock
 __all__ = ["FAMILY", "Helix", "build", "dead_zone", "static_force", "static_tangent", "with_clearance_scale", "observe"]
 
 FAMILY = "helical_mesh"
+#: Arrays of the block that the static contract (static_force, static_tangent, observe, with_clearance_scale)
+#: never reads: the static equilibrium does not depend on them (systems.train_statics.static_key).
+STATIC_UNUSED = ("c", "kap_a", "kap_b", "te_amp", "te_a", "te_b", "te_phase", "contact_only", "freq_ratio", "te_rate")
 
 
 @dataclass(frozen=True)
