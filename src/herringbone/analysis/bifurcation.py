@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -117,6 +117,20 @@ class SweepData:
     cold_start: np.ndarray | None = None
     transient_used: np.ndarray | None = None
     settled: np.ndarray | None = None
+
+    def take(self, part: slice, values: np.ndarray) -> "SweepData":
+        """The values ``part`` (a slice of the value axis) of this sweep, labelled ``values`` (the points of one
+        of several sweeps integrated as one, :func:`herringbone.results.bifurcation.bifurcations`)."""
+        def cut(a):
+            return None if a is None else a[part]
+
+        return replace(self, values=np.asarray(values, dtype=float), poincare={k: v[part] for k, v in self.poincare.items()},
+                       stats={k: {s: a[part] for s, a in d.items()} for k, d in self.stats.items()},
+                       final_state=self.final_state[:, part], diverged=self.diverged[part], motion=self.motion[part],
+                       lyapunov=cut(self.lyapunov), lyapunov_error=cut(self.lyapunov_error),
+                       spectra=None if self.spectra is None else {k: v[part] for k, v in self.spectra.items()},
+                       completed=cut(self.completed), cold_start=cut(self.cold_start),
+                       transient_used=cut(self.transient_used), settled=cut(self.settled))
 
     @property
     def labels(self) -> list[str]:

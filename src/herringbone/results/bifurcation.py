@@ -39,7 +39,7 @@ from .base import DatasetResult
 from .parameters import resolve_parameter, static_initial, train_builder
 from .simulation import steps_needed, suggested_steps_advice
 
-__all__ = ["BifurcationResult", "bifurcation", "sweep_dataset", "sweep_train"]
+__all__ = ["BifurcationResult", "bifurcation", "bifurcations", "sweep_dataset", "sweep_train"]
 
 #: Observables of a sweep per helix (``delta.<helix>``, ``ddelta.<helix>``).
 QUANTITIES = ("delta", "ddelta")
@@ -303,29 +303,96 @@ def bifurcation(
     par = resolve_parameter(parameter, run)
     values = np.asarray(values, dtype=float)
     spp = steps_per_period or run.integration.steps_per_period
+    opts = dict(directions=directions, transient_periods=transient_periods, recorded_periods=recorded_periods,
+                samples_per_period=samples_per_period, lanes=lanes, early_end=early_end, settle_rtol=settle_rtol)
     build = train_builder(run, par)
     first = build(values[:1]).specs[0]  # validates the first value; every later value is validated as it is built
     helices = helix_names(first)
-    observables = [f"{q}.{h}" for q in QUANTITIES for h in helices]
-    runs, interrupted = sweep_train(build, values, first, directions=directions, steps_per_period=spp,
-                                    transient_periods=transient_periods, recorded_periods=recorded_periods,
-                                    samples_per_period=samples_per_period, observables=observables, lanes=lanes,
-                                    early_end=early_end, settle_rtol=settle_rtol, lyapunov=lyapunov,
+    runs, interrupted = sweep_train(build, values, first, steps_per_period=spp, lyapunov=lyapunov,
+                                    observables=[f"{q}.{h}" for q in QUANTITIES for h in helices],
                                     spectrum_of=[f"delta.{h}" for h in helices] if spectra else (),
-                                    progress=progress, observe=mesh_observables)
-    partial = interrupted  # some values, a direction or the Lyapunov exponents are missing
+                                    progress=progress, observe=mesh_observables, **opts)
+    return _diagram(run, par, values, build.specs, runs, interrupted, spp, opts)
+
+
+def bifurcations(config, studies, *, directions: tuple[str, ...] = ("up",), steps_per_period: int | None = None,
+                 transient_periods: int = 500, recorded_periods: int = 300, samples_per_period: int = 32,
+                 lanes: int = 1, early_end: str = "continued", settle_rtol: float = 1e-6, lyapunov: bool = False,
+                 progress: ProgressCallback | None = None) -> list[BifurcationResult]:
+    """Several bifurcation diagrams of one configuration, one per ``(parameter, values)`` of ``studies``, with the
+    options of :func:`bifurcation` (no spectra); each result equals :func:`bifurcation`'s to the last bit.
+
+    When every value starts cold (``lanes`` at least the number of values of every study, so no state is
+    carried from value to value), the values of all studies are integrated as one batch: the kernel's blocks
+    of points fill up (a block of 20 points costs about twice as much per point as one of 128,
+    benchmarks/README.md). Otherwise the studies run one after the other.
+    """
+    if not all(lanes >= len(np.atleast_1d(v)) for _, v in studies) or len(studies) < 2:
+        return [bifurcation(config, p, v, directions=directions, steps_per_period=steps_per_period,
+                            transient_periods=transient_periods, recorded_periods=recorded_periods,
+                            samples_per_period=samples_per_period, lanes=lanes, early_end=early_end,
+                            settle_rtol=settle_rtol, lyapunov=lyapunov, progress=progress) for p, v in studies]
+    from ..systems.train_batch import train_batch
+    from .parameters import StaticStarts
+
+    _check_options(lanes, early_end, settle_rtol, recorded_periods, transient_periods)
+    run = as_run_config(config)
+    pars = [resolve_parameter(p, run) for p, _ in studies]
+    vals = [np.asarray(v, dtype=float) for _, v in studies]
+    spp = steps_per_period or run.integration.steps_per_period
+    builds = [train_builder(run, par) for par in pars]
+    firsts = [b.specs_of(v[:1])[0] for b, v in zip(builds, vals)]  # validates each study's first value
+    starts = np.cumsum([0] + [len(v) for v in vals])
+
+    def build(index):  # index: positions in the studies' values laid end to end
+        index = np.asarray(index, dtype=float).astype(np.int64)
+        study = np.searchsorted(starts, index, side="right") - 1
+        specs = {}
+        for s in np.unique(study):
+            at = index[study == s]
+            specs.update(zip(at.tolist(), builds[s].specs_of(vals[s][at - starts[s]])))
+        return train_batch([specs[i] for i in index.tolist()])
+
+    build.initial = StaticStarts()
+    total = int(starts[-1])
+    helices = helix_names(firsts[0])
+    opts = dict(directions=directions, transient_periods=transient_periods, recorded_periods=recorded_periods,
+                samples_per_period=samples_per_period, lanes=total, early_end=early_end, settle_rtol=settle_rtol)
+    runs, interrupted = sweep_train(build, np.arange(total, dtype=float), firsts[0], steps_per_period=spp,
+                                    lyapunov=lyapunov, observables=[f"{q}.{h}" for q in QUANTITIES for h in helices],
+                                    progress=progress, observe=mesh_observables, **opts)
+    out = []
+    for s, (par, v, b) in enumerate(zip(pars, vals, builds)):
+        part = [r.take(slice(starts[s], starts[s + 1]), v) for r in runs]
+        for r in part:
+            if not interrupted and not np.any(r.completed & ~r.diverged):
+                _, needed = steps_needed(firsts[s])
+                raise SimulationDiverged(
+                    f"every one of the {len(v)} values of {par.name} from {v[0]:.6g} to {v[-1]:.6g} diverged with "
+                    f"{spp} RK4 steps per period: nothing to show. {suggested_steps_advice(spp, needed)}",
+                    float("nan"), -1)
+        out.append(_diagram(run, par, v, b.specs, part, interrupted, spp, {**opts, "lanes": lanes}))
+    return out
+
+
+def _diagram(run, par, values: np.ndarray, specs: dict, runs: list[SweepData], interrupted: bool, spp: int,
+             opts: dict) -> BifurcationResult:
+    """The BifurcationResult of the sweeps ``runs`` (one per direction) of ``par`` over ``values``; ``specs``
+    {value: DynamicsSpec} of the values built, ``opts`` the sweep's options."""
+    first = specs[float(values[0])]
     b_first = first.families["helical_mesh"].per_point["b"]
-    b = np.stack([build.specs[float(v)].families["helical_mesh"].per_point["b"] if float(v) in build.specs
+    b = np.stack([specs[float(v)].families["helical_mesh"].per_point["b"] if float(v) in specs
                   else b_first for v in values])  # (value, helix): the backlash may be the swept parameter
-    ds = sweep_dataset(runs, helices, b)
+    ds = sweep_dataset(runs, helix_names(first), b)
     ds.value.attrs.update({"long_name": par.label, "units": par.unit})
     ds.attrs.update({
         "train": first.name, "parameter": par.name, "paths": ",".join(par.paths),
         "symbol": "omega_e" if par.name == "frequency" else par.name,
-        "steps_per_period": spp, "transient_periods": transient_periods, "recorded_periods": recorded_periods,
-        "samples_per_period": samples_per_period, "lanes": lanes, "early_end": early_end,
-        "settle_rtol": settle_rtol, "settle_block": SETTLE_BLOCK, "config_toml": run.to_toml(comments=False),
-        "interrupted": int(interrupted), "partial": int(partial), "directions_requested": ",".join(directions),
+        "steps_per_period": spp, "transient_periods": opts["transient_periods"],
+        "recorded_periods": opts["recorded_periods"], "samples_per_period": opts["samples_per_period"],
+        "lanes": opts["lanes"], "early_end": opts["early_end"], "settle_rtol": opts["settle_rtol"],
+        "settle_block": SETTLE_BLOCK, "config_toml": run.to_toml(comments=False),
+        "interrupted": int(interrupted), "partial": int(interrupted), "directions_requested": ",".join(opts["directions"]),
     })
     return BifurcationResult(ds)
 

@@ -139,7 +139,8 @@ def configs_for(config, parameter: StudyParameter, values) -> list[RunConfig]:
 def train_builder(config, parameter: StudyParameter):
     """``build(values) -> TrainBatch`` for :func:`herringbone.analysis.bifurcation.sweep`.
 
-    The specs are cached by value; ``build.specs`` is that cache ({value: DynamicsSpec}). Every value is validated
+    The specs are cached by value; ``build.specs`` is that cache ({value: DynamicsSpec}) and ``build.specs_of(values)``
+    the list of the specs of ``values`` (built and cached if new, no batch formed). Every value is validated
     by the configuration (its field's range). Along the excitation frequency alone the specs are the first value's
     :meth:`~herringbone.model.spec.DynamicsSpec.at_excitation` (equal to a spec built from the configuration, to the
     last bit). ``build.initial(system)`` gives the cold starts (:func:`static_initial`) with the static equilibrium
@@ -151,13 +152,16 @@ def train_builder(config, parameter: StudyParameter):
     cache: dict[float, object] = {}
     frequency = tuple(parameter.paths) == STUDY_PARAMETERS["frequency"].paths
 
-    def build(values):
+    def specs_of(values) -> list:
         new = [float(v) for v in values if float(v) not in cache]
         for v, cfg in zip(new, configs_for(run, parameter, new)):
             cache[v] = next(iter(cache.values())).at_excitation(v) if frequency and cache else cfg.spec()
-        return train_batch([cache[float(v)] for v in values])
+        return [cache[float(v)] for v in values]
 
-    build.specs = cache
+    def build(values):
+        return train_batch(specs_of(values))
+
+    build.specs, build.specs_of = cache, specs_of
     build.initial = StaticStarts()
     return build
 

@@ -101,25 +101,39 @@ class StudyCache:
     def results(self, name: str, inputs: dict, compute: Callable[[], Sequence], result_type) -> list:
         """The results of ``compute()`` (a sequence of Results objects of ``result_type``), from the cache when
         an intact entry for ``name`` and ``inputs`` exists, else computed and stored."""
-        if not self.enabled:
-            return list(compute())
-        key = input_digest(name, inputs)
-        entry = self.root / f"{name}-{key[:24]}"
-        loaded = self._load(entry, key, result_type)
-        if loaded is not None:
-            self.hits.append(name)
-            log.info("study cache: %s reused (%s)", name, entry.name)
-            return loaded
-        self.misses.append(name)
-        results = list(compute())
-        if any(int(r.dataset.attrs.get("partial", 0)) for r in results):
-            return results  # an interrupted computation is never stored
-        self._store(entry, key, results)
-        return results
+        return self.batch([(name, inputs)], lambda todo: [list(compute())], result_type)[0]
 
     def result(self, name: str, inputs: dict, compute: Callable[[], Any], result_type):
         """One Results object: :meth:`results` of a single computation."""
         return self.results(name, inputs, lambda: [compute()], result_type)[0]
+
+    def batch(self, items: Sequence[tuple[str, dict]], compute: Callable[[list[int]], Sequence[Sequence]],
+              result_type) -> list[list]:
+        """The results of several computations ``items`` ((name, inputs) each, each cached under its own entry):
+        those without an intact entry are computed together by ``compute(todo)`` (their indices in ``items``; it
+        returns one sequence of Results objects per index) and stored. One list of results per item."""
+        out: list = [None] * len(items)
+        keys = [input_digest(name, inputs) for name, inputs in items] if self.enabled else [None] * len(items)
+        for i, ((name, _), key) in enumerate(zip(items, keys)):
+            if key is None:
+                continue
+            entry = self.root / f"{name}-{key[:24]}"
+            out[i] = self._load(entry, key, result_type)
+            if out[i] is not None:
+                self.hits.append(name)
+                log.info("study cache: %s reused (%s)", name, entry.name)
+        todo = [i for i, r in enumerate(out) if r is None]
+        if not todo:
+            return out
+        for i, results in zip(todo, compute(todo)):
+            out[i] = results = list(results)
+            if keys[i] is None:
+                continue
+            name = items[i][0]
+            self.misses.append(name)
+            if not any(int(r.dataset.attrs.get("partial", 0)) for r in results):  # an interrupted one is never stored
+                self._store(self.root / f"{name}-{keys[i][:24]}", keys[i], results)
+        return out
 
     def _load(self, entry: Path, key: str, result_type) -> list | None:
         try:

@@ -30,7 +30,7 @@ from ..config.io import REPRODUCTION_OVERRIDES
 from ..integrate.budget import Plan, bifurcation_size, response_size
 from ..integrate.fixed_step import ProgressCallback
 from ..config.run import as_run_config
-from ..results.bifurcation import BifurcationResult, bifurcation
+from ..results.bifurcation import BifurcationResult, bifurcation, bifurcations
 from ..results.parameters import STUDY_PARAMETERS
 from ..results.response import ResponseResult, response_batch
 from ..systems.train_statics import modal_analysis
@@ -257,23 +257,39 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     base = with_values(repro, {"excitation.frequency_ratio": STUDY_FREQUENCY})
     from ..plotting.response import plot_study_histories
 
-    for st in PARAMETER_STUDIES:
+    # every study's histories and then every study's diagram integrated as one batch each (the points of all
+    # five fill the kernel's blocks; each result is the one of computing it alone, to the last bit)
+    cfgs = {st.key: [with_values(base, {p: v for p in STUDY_PARAMETERS[st.parameter].paths}) for v in st.values]
+            for st in PARAMETER_STUDIES}
+    kw_h = dict(transient_periods=fid.transient, recorded_periods=fid.recorded // 2,
+                steps_per_period=fid.steps_per_period, samples_per_period=32, lyapunov_periods=fid.lyapunov_periods)
+    part_h = tracker.part(len(PARAMETER_STUDIES) * 4 * (fid.transient + fid.recorded))
+
+    def histories(todo: list[int]) -> list[list]:
+        keys = [PARAMETER_STUDIES[i].key for i in todo]
+        res = response_batch([c for k in keys for c in cfgs[k]], progress=part_h, **kw_h)
+        ends = np.cumsum([0] + [len(cfgs[k]) for k in keys])
+        return [res[a:b] for a, b in zip(ends[:-1], ends[1:])]
+
+    responses = store.batch([(f"{st.key}_responses", {"configs": cfgs[st.key], **kw_h}) for st in PARAMETER_STUDIES],
+                            histories, ResponseResult)
+    sweeps = {st.key: np.linspace(*st.sweep, fid.parameter_values) for st in PARAMETER_STUDIES}
+    kw_b = dict(directions=("up",), steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
+                recorded_periods=fid.recorded // 2, lanes=fid.lanes)
+    part_b = tracker.part(len(PARAMETER_STUDIES) * fid.parameter_values * (fid.transient + fid.recorded))
+
+    def diagrams(todo: list[int]) -> list[list]:
+        studies = [(PARAMETER_STUDIES[i].parameter, sweeps[PARAMETER_STUDIES[i].key]) for i in todo]
+        return [[b] for b in bifurcations(base, studies, progress=part_b, **kw_b)]
+
+    diagrams_of = store.batch([(f"{st.key}_bifurcation", {"config": base, "parameter": st.parameter,
+                                                            "values": sweeps[st.key], **kw_b})
+                               for st in PARAMETER_STUDIES], diagrams, BifurcationResult)
+    for st, res, (bif,) in zip(PARAMETER_STUDIES, responses, diagrams_of):
         par = STUDY_PARAMETERS[st.parameter]
-        cfgs = [with_values(base, {p: v for p in par.paths}) for v in st.values]
-        kw = dict(transient_periods=fid.transient, recorded_periods=fid.recorded // 2,
-                  steps_per_period=fid.steps_per_period, samples_per_period=32, lyapunov_periods=fid.lyapunov_periods)
-        part = tracker.part(4 * (fid.transient + fid.recorded))
-        res = store.results(f"{st.key}_responses", {"configs": cfgs, **kw},
-                            lambda: response_batch(cfgs, progress=part, **kw), ResponseResult)
         fig_th = w.figure(plot_study_histories([r.dataset for r in res], [f"{par.name} = {v:g}" for v in st.values],
                                                title=f"{st.figure}: {st.title} (omega_e = {STUDY_FREQUENCY})"),
                           f"{st.key}_histories")
-        vals = np.linspace(*st.sweep, fid.parameter_values)
-        kw = dict(directions=("up",), steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
-                  recorded_periods=fid.recorded // 2, lanes=fid.lanes)
-        part = tracker.part(fid.parameter_values * (fid.transient + fid.recorded))
-        bif = store.result(f"{st.key}_bifurcation", {"config": base, "parameter": st.parameter, "values": vals, **kw},
-                           lambda: bifurcation(base, st.parameter, vals, progress=part, **kw), BifurcationResult)
         w.data(bif, f"{st.key}_bifurcation")
         fig_bd = w.figure(bif.plot_diagram(title=f"{st.figure} (extension): bifurcation diagram versus {par.label}"),
                           f"{st.key}_bifurcation")
