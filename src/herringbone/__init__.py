@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.7.1"
+__version__ = "0.7.2"
 
 _LAZY = {
     "load_config": "herringbone.config",

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .budget import check_memory
+from .side_by_side import request_stop, stop_requested
 from ..systems.base import System
 
 __all__ = ["Trajectory", "RunStatus", "run_chunked", "integrate_rk4", "integrate_dop853", "ProgressCallback",
@@ -97,17 +98,24 @@ class DeferredInterrupt:
     """Within the block, a first SIGINT sets ``requested`` instead of raising; a second one raises at once.
 
     Only installed in the main thread and only over Python's default handler (an
-    application's own SIGINT handler is left alone).
+    application's own SIGINT handler is left alone). ``requested`` is also true once the computations
+    running :func:`~herringbone.integrate.side_by_side.side_by_side` were asked to stop (the first SIGINT
+    asks them), so that every thread's sweep stops.
     """
 
     def __init__(self):
-        self.requested = False
+        self._requested = False
         self._previous = None
 
+    @property
+    def requested(self) -> bool:
+        return self._requested or stop_requested()
+
     def _handle(self, signum, frame):
-        if self.requested:
+        if self._requested:
             raise KeyboardInterrupt
-        self.requested = True
+        self._requested = True
+        request_stop()
 
     def __enter__(self):
         if threading.current_thread() is threading.main_thread() and \

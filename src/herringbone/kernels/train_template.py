@@ -188,7 +188,7 @@ def _run_block(y, p0, nb, step0, n_steps, steps_per_period, psi0, record_every, 
             y[s, p0 + p] = Y[0, s, p]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def rk4_run(y, step0, n_steps, steps_per_period, psi0, record_every, out, rec0, diverged_at, limit, glob, lin, fams):
     """Advance every point of y (2 n, P) n_steps RK4 steps in place (arguments as
     the module docstring of herringbone.kernels.train_template: y (2 n, P) is advanced in place, out[rec0 + k]
