@@ -5,11 +5,15 @@ Two sweeps of the paper train, 128 points a kernel call each, ran faster side by
 against 63.8-66.3 s for the study's two frequency diagrams, the same bits (2026-12-24). On one thread a call
 keeps its 128 points in one block of the kernel instead of two of 64 (a block of 64 costs about 1.3 times as
 much per point-step, benchmarks/README.md), and neither core waits for the other at the end of a call. The
-train kernels release the GIL (``nogil``); what runs in Python between the calls takes turns.
+train kernels release the GIL (``nogil``); what runs in Python between the calls takes turns. The memory of
+the computations adds up: the study with its two diagrams side by side peaked at 1162-1169 MiB instead of
+about 900 MiB, so it does not use this (docs/analysis.md).
 
-Ctrl-C: the sweep in the calling thread stops at its next block (:class:`DeferredInterrupt`), and so do the
-sweeps in the other threads, which watch the same request; each returns what it finished, as one sweep alone
-does. An exception in one computation stops the others the same way and is raised.
+Ctrl-C: the sweep in the calling thread stops at its next block
+(:class:`~herringbone.integrate.fixed_step.DeferredInterrupt`), and so do the sweeps in the other threads, which
+watch the same request; each returns what it finished, as one sweep alone does. An exception in one computation
+stops the others the same way and is raised. Not nested; netCDF/HDF5 files are read and written by the caller
+(HDF5 is not thread-safe: a study that wrote its cache from two threads crashed).
 """
 
 from __future__ import annotations
