@@ -231,7 +231,7 @@ def transmission_error(block: FamilyBlock, psi: np.ndarray, omega) -> tuple[np.n
 
     de/dtau = e r omega cos(r psi + phi) + sum_k k rho omega (b_k cos(k rho psi) - a_k sin(k rho psi)).
     ``psi`` (N,); ``omega`` a float or an (N,) array. More generally ``psi`` of any shape S and ``omega``
-    broadcastable against it give e of shape (n, *S) and de of the broadcast shape (e.g. ``psi`` (N, 1) and
+    broadcastable against it give e of shape ``(n, *S)`` and de of the broadcast shape (e.g. ``psi`` (N, 1) and
     ``omega`` (G,): de (n, N, G), each column the numbers of its omega alone, to the last bit).
     """
     p, s = block.per_point, block.shared
@@ -256,8 +256,9 @@ def dynamic_deflections(block: FamilyBlock, psi: np.ndarray, q: np.ndarray, v: n
     """delta = G q - e0 - e(psi) and delta' = G v - de/dtau, each (n, N) (:func:`transmission_error`).
 
     ``psi`` (N,), ``q`` and ``v = dq/dtau`` (n_dof, N); ``omega`` the excitation frequency omega_e,
-    a float or an (N,) array aligned with the samples. Samples on more axes: ``q``, ``v`` (n_dof, *S) with
-    ``psi`` and ``omega`` broadcastable to S (records of G points: ``psi`` (N, 1), ``omega`` (G,), S = (N, G)).
+    a float or an (N,) array aligned with the samples. Samples on more axes: ``q``, ``v`` of shape
+    ``(n_dof, *S)`` with ``psi`` and ``omega`` broadcastable to S (records of G points: ``psi`` (N, 1),
+    ``omega`` (G,), S = (N, G)).
     """
     p = block.per_point
     psi = np.asarray(psi, dtype=float)
