@@ -163,7 +163,7 @@ def mesh_observables(system, psi: np.ndarray, Y: np.ndarray, full=None) -> dict[
     for idx in groups.values():
         spec = system.specs[idx[0]]
         n = spec.n_dof
-        rec = Y if len(idx) == system.size else Y[:, :, idx]  # (N, 2 n, G); the mesh DOFs alone are gathered
+        rec = Y if len(idx) == system.size else Y[:, :, idx]  # (N, 2 n, G); dynamic_deflections takes the mesh DOFs
         omega = np.array([system.specs[p].omega for p in idx])
         delta, rate = helical_mesh.dynamic_deflections(spec.families[helical_mesh.FAMILY], psi[:, None],
                                                        rec[:, :n].transpose(1, 0, 2), rec[:, n:].transpose(1, 0, 2),
