@@ -255,13 +255,15 @@ class Collector:
                           "sum": np.zeros((K, P)), "sq": np.zeros((K, P))}
         elif names != self.names_fed:
             raise ValueError(f"observables {names} differ from the first chunk's {self.names_fed}")
+        # what is kept is copied: a view would hold the caller's whole array (a sweep feeds every point one
+        # column of a block's records, and its recording spans dozens of blocks)
         for name in self.spectrum_of:  # keep only the last `window` samples
             v = obs[name] if obs is not None else values[:, names.index(name)]
             prev = self.tail.get(name)
             joined = v if prev is None else np.concatenate([prev, v], axis=0)
-            self.tail[name] = joined[-self.window:]
+            self.tail[name] = np.array(joined[-self.window:])
         a = self.acc_k
-        self.strobe_k.append(values[self.spp - 1::self.spp])
+        self.strobe_k.append(np.array(values[self.spp - 1::self.spp]))
         a["min"] = np.minimum(a["min"], values.min(axis=0))
         a["max"] = np.maximum(a["max"], values.max(axis=0))
         a["sum"] += values.sum(axis=0)
