@@ -56,3 +56,25 @@ def test_study_paper_writes_the_report_with_every_figure(tmp_path, fidelity, mon
 def test_study_rejects_unknown_fidelity(tmp_path):
     r = CliRunner().invoke(app, ["study", "paper", "-o", str(tmp_path), "--fidelity", "huge"])
     assert r.exit_code == 2 and "fidelity = 'huge' must be one of full, quick, tiny" in r.output
+
+
+def test_progress_of_parts_side_by_side_never_goes_back():
+    """The study's bar with two parts (weights 4 and 6 of 10) reporting in turns, as the two frequency diagrams
+    do side by side; the values follow by hand from the rule in ``_Progress``: a part handed out before the
+    latest part that reported counts whole until it reports itself (a cached part never does)."""
+    from herringbone.studies.paper import _Progress
+
+    shown = []
+    tr = _Progress(lambda done, total: shown.append((done, total)), 10)
+    a, b = tr.part(4), tr.part(6)
+    a(2, 4)  # only the first has reported: 2 of 4
+    b(3, 6)  # the first still at 2, the second at 3: 5
+    a(4, 4)  # 4 + 3
+    b(6, 6)  # 4 + 6
+    assert shown == [(2, 10), (5, 10), (7, 10), (10, 10)]
+    shown.clear()
+    tr = _Progress(lambda done, total: shown.append((done, total)), 10)
+    cached, c = tr.part(4), tr.part(6)  # the first part's result came from the cache: it never reports
+    c(3, 6)
+    c(1, 6)  # a part may report less than before (a new sub-run): the bar holds
+    assert shown == [(7, 10), (7, 10)]

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import logging
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from ..config import HerringboneConfig, config_to_toml, load_config, with_values
 from ..config.io import REPRODUCTION_OVERRIDES
 from ..integrate.budget import Plan, bifurcation_size, response_size
 from ..integrate.fixed_step import ProgressCallback
+from ..integrate.side_by_side import side_by_side
 from ..config.run import as_run_config
 from ..results.bifurcation import BifurcationResult, bifurcation, bifurcations
 from ..results.parameters import STUDY_PARAMETERS
@@ -116,19 +118,33 @@ STUDY_FREQUENCY = 1.3
 
 
 class _Progress:
-    """Maps the progress of each sub-run onto one overall bar (in point-periods)."""
+    """Maps the progress of each sub-run onto one overall bar (in point-periods); sub-runs may run side by side.
+
+    ``done`` is the weight of the parts handed out. The bar shows what every part has reported, and the whole
+    weight of the parts handed out before the latest part that reported and not reporting themselves (cached)."""
 
     def __init__(self, callback: ProgressCallback | None, total: float):
         self.callback, self.total, self.done = callback, total, 0.0
+        self._parts: list[list[float]] = []  # [start, weight, reported] of every part
+        self._lock = threading.Lock()
+        self._shown = 0.0
 
     def part(self, weight: float):
-        start = self.done
+        entry = [self.done, weight, 0.0]
+        self._parts.append(entry)
+        self.done += weight
 
         def cb(done, total):
-            if self.callback is not None and total:
-                self.callback(int(start + weight * done / total), int(self.total))
+            if self.callback is None or not total:
+                return
+            with self._lock:
+                entry[2] = weight * min(done / total, 1.0)
+                last = max((e[0] for e in self._parts if e[2] > 0.0), default=entry[0])
+                # (a part side by side with the latest that has not reported yet counts whole until it does:
+                # the bar holds still rather than go back)
+                self._shown = max(self._shown, sum(e[2] if e[2] > 0.0 or e[0] >= last else e[1] for e in self._parts))
+                self.callback(int(self._shown), int(self.total))
 
-        self.done += weight
         return cb
 
 
@@ -346,15 +362,23 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
 
     # ---- bifurcation diagrams, waterfalls, spatial views (Figs. 16, 17, 20, 21) for both configurations
     freqs = np.linspace(0.5, 2.5, fid.frequencies)
-    bifs: dict[str, BifurcationResult] = {}
-    for variant_name, cfg in (("reproduction", repro), ("as printed", printed)):
-        kw = dict(steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
-                  recorded_periods=fid.recorded, lanes=fid.lanes, lyapunov=True, spectra=True)
-        part = tracker.part(4 * n_bif)
-        bif = store.result(f"frequency_bifurcation_{variant_name.replace(' ', '_')}",
-                           {"config": cfg, "values": freqs, **kw},
-                           lambda: bifurcation(cfg, "frequency", freqs, progress=part, **kw), BifurcationResult)
-        bifs[variant_name] = bif
+    kw = dict(steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
+              recorded_periods=fid.recorded, lanes=fid.lanes, lyapunov=True, spectra=True)
+    variants = (("reproduction", repro), ("as printed", printed))
+
+    parts = [tracker.part(4 * n_bif) for _ in variants]
+
+    def diagrams(todo: list[int]) -> list[list]:  # side by side, one numba thread each (integrate/side_by_side.py)
+        return [[b] for b in side_by_side([lambda c=variants[i][1], p=parts[i]: bifurcation(
+            c, "frequency", freqs, progress=p, **kw) for i in todo])]
+
+    # computed side by side (the cache read and written here: netCDF/HDF5 is not thread-safe), drawn one by one
+    bifs: dict[str, BifurcationResult] = {
+        v: b for (v, _), (b,) in zip(variants, store.batch(
+            [(f"frequency_bifurcation_{v.replace(' ', '_')}", {"config": c, "values": freqs, **kw}) for v, c in variants],
+            diagrams, BifurcationResult))}
+    for variant_name, cfg in variants:
+        bif = bifs[variant_name]
         tag = variant_name.replace(" ", "_")
         w.data(bif, f"frequency_bifurcation_{tag}")
         figs = []
