@@ -273,32 +273,13 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     base = with_values(repro, {"excitation.frequency_ratio": STUDY_FREQUENCY})
     from ..plotting.response import plot_study_histories
 
-    # Every computation of Figs. 9-21 first, then the figures and tables. The five studies' histories are one
-    # batch of 20 points and their diagrams one sweep of 205 values (the points of all five fill the kernel's
-    # blocks); they, the frequency responses and the two frequency diagrams run in two lanes side by side, one
-    # numba thread each (integrate/side_by_side.py): the as-printed diagram, the histories and the responses in
-    # one, the reproduction diagram and the parameter diagrams in the other. Each result is the one of
-    # computing it alone, to the last bit.
+    # every study's histories and then every study's diagram integrated as one batch each (the points of all
+    # five fill the kernel's blocks; each result is the one of computing it alone, to the last bit)
     cfgs = {st.key: [with_values(base, {p: v for p in STUDY_PARAMETERS[st.parameter].paths}) for v in st.values]
             for st in PARAMETER_STUDIES}
     kw_h = dict(transient_periods=fid.transient, recorded_periods=fid.recorded // 2,
                 steps_per_period=fid.steps_per_period, samples_per_period=32, lyapunov_periods=fid.lyapunov_periods)
-    sweeps = {st.key: np.linspace(*st.sweep, fid.parameter_values) for st in PARAMETER_STUDIES}
-    kw_b = dict(directions=("up",), steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
-                recorded_periods=fid.recorded // 2, lanes=fid.lanes)
-    resp = [(v, line, freqs, [with_values(cfg, {"excitation.frequency_ratio": f}) for f in freqs])
-            for v, cfg in (("reproduction", repro), ("as printed", printed)) for line, freqs in RESPONSE_FREQUENCIES.items()]
-    kw_r = dict(transient_periods=fid.response_transient, recorded_periods=fid.response_recorded,
-                steps_per_period=fid.steps_per_period, lyapunov_periods=fid.lyapunov_periods)
-    freqs = np.linspace(0.5, 2.5, fid.frequencies)
-    kw_f = dict(steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
-                recorded_periods=fid.recorded, lanes=fid.lanes, lyapunov=True, spectra=True)
-    variants = (("reproduction", repro), ("as printed", printed))
-    # the bar's parts in the order the lanes start them
-    part_f = {v: tracker.part(4 * n_bif) for v in ("as printed", "reproduction")}
     part_h = tracker.part(len(PARAMETER_STUDIES) * 4 * (fid.transient + fid.recorded))
-    part_r = [tracker.part(3 * (fid.response_transient + fid.response_recorded + fid.lyapunov_periods)) for _ in resp]
-    part_b = tracker.part(len(PARAMETER_STUDIES) * fid.parameter_values * (fid.transient + fid.recorded))
 
     def histories(todo: list[int]) -> list[list]:
         keys = [PARAMETER_STUDIES[i].key for i in todo]
@@ -306,35 +287,20 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
         ends = np.cumsum([0] + [len(cfgs[k]) for k in keys])
         return [res[a:b] for a, b in zip(ends[:-1], ends[1:])]
 
+    responses = store.batch([(f"{st.key}_responses", {"configs": cfgs[st.key], **kw_h}) for st in PARAMETER_STUDIES],
+                            histories, ResponseResult)
+    sweeps = {st.key: np.linspace(*st.sweep, fid.parameter_values) for st in PARAMETER_STUDIES}
+    kw_b = dict(directions=("up",), steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
+                recorded_periods=fid.recorded // 2, lanes=fid.lanes)
+    part_b = tracker.part(len(PARAMETER_STUDIES) * fid.parameter_values * (fid.transient + fid.recorded))
+
     def diagrams(todo: list[int]) -> list[list]:
         studies = [(PARAMETER_STUDIES[i].parameter, sweeps[PARAMETER_STUDIES[i].key]) for i in todo]
         return [[b] for b in bifurcations(base, studies, progress=part_b, **kw_b)]
 
-    def responses_at(todo: list[int]) -> list[list]:
-        return [response_batch(resp[i][3], progress=part_r[i], **kw_r) for i in todo]
-
-    def frequency_diagram(variant: str):
-        cfg = dict(variants)[variant]
-        return lambda todo: [[bifurcation(cfg, "frequency", freqs, progress=part_f[variant], **kw_f)] for _ in todo]
-
-    def two_lanes(calls):  # calls in the order of the groups below
-        first, second = side_by_side([lambda: [c() for c in calls[:3]], lambda: [c() for c in calls[3:]]])
-        return first + second
-
-    f_items = {v: [(f"frequency_bifurcation_{v.replace(' ', '_')}", {"config": c, "values": freqs, **kw_f})]
-               for v, c in variants}
-    (bif_printed,), responses, resp_results, (bif_repro,), diagrams_of = store.batches([
-        (f_items["as printed"], frequency_diagram("as printed"), BifurcationResult),
-        ([(f"{st.key}_responses", {"configs": cfgs[st.key], **kw_h}) for st in PARAMETER_STUDIES], histories,
-         ResponseResult),
-        ([(f"responses_{v.replace(' ', '_')}_{line.split(' (')[0].replace(' ', '')}", {"configs": c, **kw_r})
-          for v, line, _, c in resp], responses_at, ResponseResult),
-        (f_items["reproduction"], frequency_diagram("reproduction"), BifurcationResult),
-        ([(f"{st.key}_bifurcation", {"config": base, "parameter": st.parameter, "values": sweeps[st.key], **kw_b})
-          for st in PARAMETER_STUDIES], diagrams, BifurcationResult),
-    ], run=two_lanes)
-    bifs: dict[str, BifurcationResult] = {"reproduction": bif_repro[0], "as printed": bif_printed[0]}
-
+    diagrams_of = store.batch([(f"{st.key}_bifurcation", {"config": base, "parameter": st.parameter,
+                                                            "values": sweeps[st.key], **kw_b})
+                               for st in PARAMETER_STUDIES], diagrams, BifurcationResult)
     for st, res, (bif,) in zip(PARAMETER_STUDIES, responses, diagrams_of):
         par = STUDY_PARAMETERS[st.parameter]
         fig_th = w.figure(plot_study_histories([r.dataset for r in res], [f"{par.name} = {v:g}" for v in st.values],
@@ -355,38 +321,62 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
                         "rows": bif.regime_rows()}],
         })
 
-    del responses, diagrams_of, res  # drawn and tabled: not held through the rest of the study
+    del responses, diagrams_of, res, bif  # drawn and tabled: not held through the rest of the study
 
     # ---- excitation frequency: responses (Figs. 14, 15, 18, 19)
     resp_tables = {}
-    for (variant_name, line_name, freqs_r, _), res in zip(resp, resp_results):
-        # what the comparison with the paper reads (motion class, spectrum); the time series and wavelet
-        # maps are not held through the rest of the study
-        resp_tables[(variant_name, line_name)] = (freqs_r, [ResponseResult(r.dataset[["spectrum"]]) for r in res])
-        if variant_name != "reproduction":
-            continue
-        line = 1 if line_name.startswith("line 1") else 2
-        figs = []
-        for f, r in zip(freqs_r, res):
-            tag = f"response_line{line}_w{f:g}".replace(".", "p")
-            w.data(r, tag)
-            figs.append({"file": w.figure(r.plot_overview(helices=(line,)), tag),
-                         "caption": f"omega_e = {f:g}: time history, phase portrait with Poincaré points, spectrum"})
-            figs.append({"file": w.figure(r.plot_wavelet(helices=(line,)), tag + "_wavelet"),
-                         "caption": f"omega_e = {f:g}: wavelet time-frequency map"})
-        sections.append({
-            "id": f"response_line{line}", "title": f"Excitation frequency, {line_name}",
-            "paper_figure": line_name.split("(")[1].rstrip(")"),
-            "text": "Reproduction configuration. Frequencies in cycles per unit tau (the paper's '0.25 omega_e' etc. "
-                    "are these plain dimensionless frequencies, model-notes §6.1).",
-            "figures": figs,
-            "tables": [{"title": "motion at each frequency", "columns": REGIME_COLUMNS,
-                        "rows": _regime_rows(res, freqs_r, "")}],
-        })
+    for variant_name, cfg in (("reproduction", repro), ("as printed", printed)):
+        for line_name, freqs in RESPONSE_FREQUENCIES.items():
+            cfgs = [with_values(cfg, {"excitation.frequency_ratio": f}) for f in freqs]
+            kw = dict(transient_periods=fid.response_transient, recorded_periods=fid.response_recorded,
+                      steps_per_period=fid.steps_per_period, lyapunov_periods=fid.lyapunov_periods)
+            part = tracker.part(3 * (fid.response_transient + fid.response_recorded + fid.lyapunov_periods))
+            res = store.results(f"responses_{variant_name.replace(' ', '_')}_{line_name.split(' (')[0].replace(' ', '')}",
+                                {"configs": cfgs, **kw}, lambda: response_batch(cfgs, progress=part, **kw),
+                                ResponseResult)
+            # what the comparison with the paper reads (motion class, spectrum); the time series and wavelet
+            # maps are not held while the frequency diagrams run
+            resp_tables[(variant_name, line_name)] = (freqs, [ResponseResult(r.dataset[["spectrum"]]) for r in res])
+            if variant_name != "reproduction":
+                continue
+            line = 1 if line_name.startswith("line 1") else 2
+            figs = []
+            for f, r in zip(freqs, res):
+                tag = f"response_line{line}_w{f:g}".replace(".", "p")
+                w.data(r, tag)
+                figs.append({"file": w.figure(r.plot_overview(helices=(line,)), tag),
+                             "caption": f"omega_e = {f:g}: time history, phase portrait with Poincaré points, spectrum"})
+                figs.append({"file": w.figure(r.plot_wavelet(helices=(line,)), tag + "_wavelet"),
+                             "caption": f"omega_e = {f:g}: wavelet time-frequency map"})
+            sections.append({
+                "id": f"response_line{line}", "title": f"Excitation frequency, {line_name}",
+                "paper_figure": line_name.split("(")[1].rstrip(")"),
+                "text": "Reproduction configuration. Frequencies in cycles per unit tau (the paper's '0.25 omega_e' etc. "
+                        "are these plain dimensionless frequencies, model-notes §6.1).",
+                "figures": figs,
+                "tables": [{"title": "motion at each frequency", "columns": REGIME_COLUMNS,
+                            "rows": _regime_rows(res, freqs, "")}],
+            })
 
-    del resp_results, res, r
+    del res, r
 
-    # ---- bifurcation diagrams, waterfalls, spatial views (Figs. 16, 17, 20, 21) for both configurations, drawn one by one
+    # ---- bifurcation diagrams, waterfalls, spatial views (Figs. 16, 17, 20, 21) for both configurations
+    freqs = np.linspace(0.5, 2.5, fid.frequencies)
+    kw = dict(steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
+              recorded_periods=fid.recorded, lanes=fid.lanes, lyapunov=True, spectra=True)
+    variants = (("reproduction", repro), ("as printed", printed))
+
+    parts = [tracker.part(4 * n_bif) for _ in variants]
+
+    def diagrams(todo: list[int]) -> list[list]:  # side by side, one numba thread each (integrate/side_by_side.py)
+        return [[b] for b in side_by_side([lambda c=variants[i][1], p=parts[i]: bifurcation(
+            c, "frequency", freqs, progress=p, **kw) for i in todo])]
+
+    # computed side by side (the cache read and written here: netCDF/HDF5 is not thread-safe), drawn one by one
+    bifs: dict[str, BifurcationResult] = {
+        v: b for (v, _), (b,) in zip(variants, store.batch(
+            [(f"frequency_bifurcation_{v.replace(' ', '_')}", {"config": c, "values": freqs, **kw}) for v, c in variants],
+            diagrams, BifurcationResult))}
     for variant_name, cfg in variants:
         bif = bifs[variant_name]
         tag = variant_name.replace(" ", "_")
