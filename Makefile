@@ -60,7 +60,7 @@ test-all: $(STAMP) chromium
 
 ## bench: benchmarks (print inputs, machine and ratios; never asserted)
 bench: $(STAMP)
-	cd benchmarks && ../$(PY) bench_rk4.py && ../$(PY) bench_train.py && ../$(PY) bench_bifurcation.py && ../$(PY) bench_resonance.py && ../$(PY) bench_map.py && ../$(PY) bench_yardstick.py && ../$(PY) bench_study.py
+	cd benchmarks && ../$(PY) bench_rk4.py && ../$(PY) bench_train.py && ../$(PY) bench_bifurcation.py && ../$(PY) bench_resonance.py && ../$(PY) bench_map.py && ../$(PY) bench_yardstick.py && ../$(PY) bench_study.py && ../$(PY) bench_study_parts.py
 	cd benchmarks && ../$(PY) bench_speed_sweep.py && ../$(PY) bench_continuation.py --reproduction && ../$(PY) bench_basins.py && ../$(PY) bench_lyapunov_spectrum.py && ../$(PY) bench_lyapunov_loop.py && ../$(PY) bench_run_up.py && ../$(PY) bench_threads.py && ../$(PY) bench_specialise.py && NUMBA_NUM_THREADS=1 ../$(PY) bench_linear_variants.py
 
 ## figures: regenerate the figures shown in README.md and docs/

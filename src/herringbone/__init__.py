@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.7.2"
+__version__ = "0.7.3"
 
 _LAZY = {
     "load_config": "herringbone.config",

@@ -6,8 +6,8 @@ against 63.8-66.3 s for the study's two frequency diagrams, the same bits (2026-
 keeps its 128 points in one block of the kernel instead of two of 64 (a block of 64 costs about 1.3 times as
 much per point-step, benchmarks/README.md), and neither core waits for the other at the end of a call. The
 train kernels release the GIL (``nogil``); what runs in Python between the calls takes turns. The memory of
-the computations adds up: the study with its two diagrams side by side peaked at 1162-1169 MiB instead of
-about 900 MiB, so it does not use this (docs/analysis.md).
+the computations adds up: two frequency diagrams side by side peak at about 500 MiB against about 420 MiB for
+one (version 0.7.3); the paper study computes its two that way (docs/analysis.md).
 
 Ctrl-C: the sweep in the calling thread stops at its next block
 (:class:`~herringbone.integrate.fixed_step.DeferredInterrupt`), and so do the sweeps in the other threads, which
