@@ -38,7 +38,6 @@ from ..results.response import ResponseResult, response_batch
 from ..systems.train_statics import modal_analysis
 from ..plotting.stiffness import plot_bearing_loads, plot_mesh_stiffness
 from .cache import StudyCache
-from .figure_job import FigureJob
 from .output import Writer
 from .comparison import PAPER_FREQUENCY_CLAIMS, PAPER_REGIMES, compare_regimes, our_boundaries, regime_sentences
 from .resonance import resonance_plan
@@ -207,25 +206,6 @@ def study_plan(fidelity: str = "full") -> Plan:
     res = resonance_plan(fast=fidelity != "full")
     return Plan(parts=tuple(parts) + res.parts, capped_seconds=res.capped_seconds, capped_detail=res.capped_detail,
                 reduce=reduce)
-
-
-def frequency_figure_specs(variant_name: str) -> list:
-    """The figures of a frequency diagram (Figs. 16, 17, 20, 21) as :data:`~herringbone.studies.figure_job.FigureSpec`."""
-    tag = variant_name.replace(" ", "_")
-    specs = []
-    for line, (fw, fs, fb) in ((1, ("Fig. 16a", "Fig. 16b", "Fig. 17")), (2, ("Fig. 20a", "Fig. 20b", "Fig. 21"))):
-        specs += [
-            (f"bifurcation_line{line}_{tag}", "plot_diagram",
-             {"helix": line, "title": f"{fb}: bifurcation diagram of line {line} ({variant_name})"},
-             f"{fb}: Poincaré samples of x_n of line {line} versus omega_e, swept up (black) and down (red)"),
-            (f"waterfall_line{line}_{tag}", "plot_waterfall", {"helix": line},
-             f"{fw}: spectrum of x_n of line {line} versus omega_e"),
-            (f"spatial_line{line}_{tag}", "plot_spatial", {"helix": line},
-             f"{fs}: Poincaré points of line {line} in (omega_e, x_n, dx_n/dtau)"),
-        ]
-    specs.append((f"lyapunov_{tag}", "plot_lyapunov", {},
-                  "largest Lyapunov exponent per excitation period where the motion is not periodic"))
-    return specs
 
 
 def _scales(spec) -> dict[str, float]:
@@ -397,15 +377,23 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
         v: b for (v, _), (b,) in zip(variants, store.batch(
             [(f"frequency_bifurcation_{v.replace(' ', '_')}", {"config": c, "values": freqs, **kw}) for v, c in variants],
             diagrams, BifurcationResult))}
-    # their figures are drawn by a child process from the data files while the resonance sections compute
-    # (studies/figure_job.py: about 14 s of single-threaded drawing beside 30 s of single-threaded continuation)
-    jobs = []
     for variant_name, cfg in variants:
         bif = bifs[variant_name]
         tag = variant_name.replace(" ", "_")
-        specs = frequency_figure_specs(variant_name)
-        jobs.append((out / w.data(bif, f"frequency_bifurcation_{tag}"), specs))
-        figs = [{"file": f"figures/{name}.png", "caption": caption} for name, _, _, caption in specs]
+        w.data(bif, f"frequency_bifurcation_{tag}")
+        figs = []
+        for line, (fw, fs, fb) in ((1, ("Fig. 16a", "Fig. 16b", "Fig. 17")), (2, ("Fig. 20a", "Fig. 20b", "Fig. 21"))):
+            figs.append({"file": w.figure(bif.plot_diagram(helix=line,
+                                                           title=f"{fb}: bifurcation diagram of line {line} ({variant_name})"),
+                                          f"bifurcation_line{line}_{tag}"),
+                         "caption": f"{fb}: Poincaré samples of x_n of line {line} versus omega_e, swept up (black) "
+                                    "and down (red)"})
+            figs.append({"file": w.figure(bif.plot_waterfall(helix=line), f"waterfall_line{line}_{tag}"),
+                         "caption": f"{fw}: spectrum of x_n of line {line} versus omega_e"})
+            figs.append({"file": w.figure(bif.plot_spatial(helix=line), f"spatial_line{line}_{tag}"),
+                         "caption": f"{fs}: Poincaré points of line {line} in (omega_e, x_n, dx_n/dtau)"})
+        figs.append({"file": w.figure(bif.plot_lyapunov(), f"lyapunov_{tag}"),
+                     "caption": "largest Lyapunov exponent per excitation period where the motion is not periodic"})
         hyst = bif.hysteresis()
         differ = (f"Up and down sweeps reach different motion classes at {len(hyst)} of {len(freqs)} frequencies "
                   "(coexisting attractors)." if len(hyst) else
@@ -425,13 +413,8 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     # ---- primary resonance (Eqs. 37-58, Figs. 22-24) and its cross-validation
     from .resonance import resonance_sections
 
-    drawing = FigureJob(out, jobs)
-    try:
-        sections += resonance_sections(w, repro, bifs["reproduction"].dataset, fast=fidelity != "full",
-                                       progress=tracker.part(tracker.total - tracker.done))
-        drawing.finish()  # every figure is on disk before the summary names it
-    finally:
-        drawing.close()
+    sections += resonance_sections(w, repro, bifs["reproduction"].dataset, fast=fidelity != "full",
+                                   progress=tracker.part(tracker.total - tracker.done))
     if progress is not None:
         progress(int(tracker.total), int(tracker.total))
 
