@@ -96,3 +96,43 @@ def test_a_rerun_of_the_study_reuses_every_computation(tmp_path):
         assert r.exit_code == 0, r.output
     cache = json.loads((out / "summary.json").read_text())["cache"]
     assert cache["computed"] == [] and len(cache["reused"]) == 16
+
+
+def test_groups_are_computed_by_the_runner_and_cached_each_under_its_own_key(tmp_path):
+    """StudyCache.batches: the runner gets one call per group, in the groups' order; each call computes the items
+    of its group without an entry (none: it returns [] without calling the computation)."""
+    c = StudyCache(tmp_path)
+    calls: list = []
+
+    def compute(tag):
+        def run(todo):
+            calls.append((tag, list(todo)))
+            return [_compute([], float(i + 1))() for i in todo]
+        return run
+
+    c.results("b1", {"n": 1}, _compute([], 2.0), DatasetResult)  # item 1 of group b is cached beforehand
+    c.results("c0", {"n": 0}, _compute([], 5.0), DatasetResult)  # and group c's only item
+    seen = []
+
+    def runner(fns):
+        seen.append(len(fns))
+        return [f() for f in reversed(fns)][::-1]  # in any order: the results are matched to their groups
+
+    a, cc, b = c.batches([([("a0", {"n": 0}), ("a1", {"n": 1})], compute("a"), DatasetResult),
+                          ([("c0", {"n": 0})], compute("c"), DatasetResult),
+                          ([("b0", {"n": 0}), ("b1", {"n": 1})], compute("b"), DatasetResult)], run=runner)
+    np.testing.assert_array_equal(cc[0][0].dataset.x, np.arange(4.0) * 5.0)
+    assert seen == [3] and sorted(calls) == [("a", [0, 1]), ("b", [0])]
+    np.testing.assert_array_equal(a[1][0].dataset.x, np.arange(4.0) * 2.0)
+    np.testing.assert_array_equal(b[0][0].dataset.x, np.arange(4.0) * 1.0)
+    np.testing.assert_array_equal(b[1][0].dataset.x, np.arange(4.0) * 2.0)  # read back, not recomputed
+    calls.clear()
+    again = c.batches([([("a0", {"n": 0}), ("a1", {"n": 1})], compute("a"), DatasetResult),
+                       ([("b0", {"n": 0}), ("b1", {"n": 1})], compute("b"), DatasetResult)], run=runner)
+    assert calls == [] and seen == [3]  # every item from the cache: the runner is not called
+    (new,), (cached,) = c.batches([([("a9", {"n": 9})], compute("a"), DatasetResult),
+                                   ([("c0", {"n": 0})], compute("c"), DatasetResult)], run=runner)
+    assert calls == [("a", [0])] and seen == [3]  # one group to compute: computed here, not by the runner
+    np.testing.assert_array_equal(cached[0].dataset.x, np.arange(4.0) * 5.0)
+    for x, y in zip(a + b, again[0] + again[1]):
+        xr.testing.assert_identical(x[0].dataset, y[0].dataset)
