@@ -112,36 +112,6 @@ class StudyCache:
         """The results of several computations ``items`` ((name, inputs) each, each cached under its own entry):
         those without an intact entry are computed together by ``compute(todo)`` (their indices in ``items``; it
         returns one sequence of Results objects per index) and stored. One list of results per item."""
-        return self.batches([(items, compute, result_type)])[0]
-
-    def batches(self, groups: Sequence[tuple[Sequence[tuple[str, dict]], Callable, Any]],
-                run: Callable[[list[Callable[[], Any]]], list] | None = None) -> list[list[list]]:
-        """:meth:`batch` of several groups ``(items, compute, result_type)``.
-
-        When two or more groups have something to compute, ``run(calls)`` computes them: one call per group, in
-        the groups' order (a group with nothing to compute gets a call that returns ``[]``), returning the calls'
-        results in their order (e.g. :func:`~herringbone.integrate.side_by_side.side_by_side`). Otherwise, or
-        without ``run``, they are computed one after the other. The cache is read and written here, in the
-        calling thread, before and after ``run`` (netCDF/HDF5 is not thread-safe)."""
-        outs, keys = [], []
-        for items, _, result_type in groups:
-            out, k = self._lookup(items, result_type)
-            outs.append(out)
-            keys.append(k)
-        todo = [[i for i, r in enumerate(out) if r is None] for out in outs]
-        if not any(todo):
-            return outs
-        calls = [lambda g=g: groups[g][1](todo[g]) if todo[g] else [] for g in range(len(groups))]
-        several = sum(bool(t) for t in todo) > 1
-        computed = run(calls) if run is not None and several else [c() for c in calls]
-        for g, results_of in enumerate(computed):
-            for i, results in zip(todo[g], results_of):
-                outs[g][i] = results = list(results)
-                self._keep(groups[g][0][i][0], keys[g][i], results)
-        return outs
-
-    def _lookup(self, items, result_type) -> tuple[list, list]:
-        """The cached results of ``items`` (None where missing) and their keys (None when disabled)."""
         out: list = [None] * len(items)
         keys = [input_digest(name, inputs) for name, inputs in items] if self.enabled else [None] * len(items)
         for i, ((name, _), key) in enumerate(zip(items, keys)):
@@ -152,15 +122,18 @@ class StudyCache:
             if out[i] is not None:
                 self.hits.append(name)
                 log.info("study cache: %s reused (%s)", name, entry.name)
-        return out, keys
-
-    def _keep(self, name: str, key: str | None, results: list) -> None:
-        """Store freshly computed ``results`` (not when disabled, nor an interrupted one)."""
-        if key is None:
-            return
-        self.misses.append(name)
-        if not any(int(r.dataset.attrs.get("partial", 0)) for r in results):  # an interrupted one is never stored
-            self._store(self.root / f"{name}-{key[:24]}", key, results)
+        todo = [i for i, r in enumerate(out) if r is None]
+        if not todo:
+            return out
+        for i, results in zip(todo, compute(todo)):
+            out[i] = results = list(results)
+            if keys[i] is None:
+                continue
+            name = items[i][0]
+            self.misses.append(name)
+            if not any(int(r.dataset.attrs.get("partial", 0)) for r in results):  # an interrupted one is never stored
+                self._store(self.root / f"{name}-{keys[i][:24]}", keys[i], results)
+        return out
 
     def _load(self, entry: Path, key: str, result_type) -> list | None:
         try:

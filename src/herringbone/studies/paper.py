@@ -273,10 +273,8 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
     base = with_values(repro, {"excitation.frequency_ratio": STUDY_FREQUENCY})
     from ..plotting.response import plot_study_histories
 
-    # every study's histories integrated as one batch of 20 points, and every study's diagram as one sweep of 205
-    # values (the points of all five fill the kernel's blocks; each result is the one of computing it alone, to
-    # the last bit); the diagrams run beside the frequency diagrams below, filling the core that the shorter one
-    # leaves idle, and complete these sections there
+    # every study's histories and then every study's diagram integrated as one batch each (the points of all
+    # five fill the kernel's blocks; each result is the one of computing it alone, to the last bit)
     cfgs = {st.key: [with_values(base, {p: v for p in STUDY_PARAMETERS[st.parameter].paths}) for v in st.values]
             for st in PARAMETER_STUDIES}
     kw_h = dict(transient_periods=fid.transient, recorded_periods=fid.recorded // 2,
@@ -291,22 +289,39 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
 
     responses = store.batch([(f"{st.key}_responses", {"configs": cfgs[st.key], **kw_h}) for st in PARAMETER_STUDIES],
                             histories, ResponseResult)
-    study_sections = []
-    for st, res in zip(PARAMETER_STUDIES, responses):
+    sweeps = {st.key: np.linspace(*st.sweep, fid.parameter_values) for st in PARAMETER_STUDIES}
+    kw_b = dict(directions=("up",), steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
+                recorded_periods=fid.recorded // 2, lanes=fid.lanes)
+    part_b = tracker.part(len(PARAMETER_STUDIES) * fid.parameter_values * (fid.transient + fid.recorded))
+
+    def diagrams(todo: list[int]) -> list[list]:
+        studies = [(PARAMETER_STUDIES[i].parameter, sweeps[PARAMETER_STUDIES[i].key]) for i in todo]
+        return [[b] for b in bifurcations(base, studies, progress=part_b, **kw_b)]
+
+    diagrams_of = store.batch([(f"{st.key}_bifurcation", {"config": base, "parameter": st.parameter,
+                                                            "values": sweeps[st.key], **kw_b})
+                               for st in PARAMETER_STUDIES], diagrams, BifurcationResult)
+    for st, res, (bif,) in zip(PARAMETER_STUDIES, responses, diagrams_of):
         par = STUDY_PARAMETERS[st.parameter]
         fig_th = w.figure(plot_study_histories([r.dataset for r in res], [f"{par.name} = {v:g}" for v in st.values],
                                                title=f"{st.figure}: {st.title} (omega_e = {STUDY_FREQUENCY})"),
                           f"{st.key}_histories")
-        study_sections.append({
+        w.data(bif, f"{st.key}_bifurcation")
+        fig_bd = w.figure(bif.plot_diagram(title=f"{st.figure} (extension): bifurcation diagram versus {par.label}"),
+                          f"{st.key}_bifurcation")
+        sections.append({
             "id": st.key, "title": f"{st.figure}: {st.title}", "paper_figure": st.figure,
             "text": f"{st.note} Paper: {st.paper_claim}",
             "figures": [{"file": fig_th, "caption": f"Displacement and velocity of meshing lines 1 and 2, {par.label} "
-                                                    f"= {', '.join(f'{v:g}' for v in st.values)} {par.unit}"}],
+                                                    f"= {', '.join(f'{v:g}' for v in st.values)} {par.unit}"},
+                        {"file": fig_bd, "caption": f"Poincaré samples of x_n (line 1) versus {par.label}"}],
             "tables": [{"title": "motion at each value", "columns": REGIME_COLUMNS,
-                        "rows": _regime_rows(res, st.values, par.unit)}],
+                        "rows": _regime_rows(res, st.values, par.unit)},
+                       {"title": "regime intervals (bifurcation sweep)", "columns": list(bif.REGIME_COLUMNS),
+                        "rows": bif.regime_rows()}],
         })
-    sections += study_sections
-    del responses, res  # drawn and tabled: not held through the rest of the study
+
+    del responses, diagrams_of, res, bif  # drawn and tabled: not held through the rest of the study
 
     # ---- excitation frequency: responses (Figs. 14, 15, 18, 19)
     resp_tables = {}
@@ -351,39 +366,17 @@ def run_paper_study(out: str | Path, *, fidelity: str = "full", config: Herringb
               recorded_periods=fid.recorded, lanes=fid.lanes, lyapunov=True, spectra=True)
     variants = (("reproduction", repro), ("as printed", printed))
 
-    parts = {v: tracker.part(4 * n_bif) for v, _ in variants}
-    sweeps = {st.key: np.linspace(*st.sweep, fid.parameter_values) for st in PARAMETER_STUDIES}
-    kw_b = dict(directions=("up",), steps_per_period=fid.steps_per_period, transient_periods=fid.transient,
-                recorded_periods=fid.recorded // 2, lanes=fid.lanes)
-    part_b = tracker.part(len(PARAMETER_STUDIES) * fid.parameter_values * (fid.transient + fid.recorded))
+    parts = [tracker.part(4 * n_bif) for _ in variants]
 
-    def frequency_diagram(variant: str):
-        cfg = dict(variants)[variant]
-        return lambda todo: [[bifurcation(cfg, "frequency", freqs, progress=parts[variant], **kw)] for _ in todo]
+    def diagrams(todo: list[int]) -> list[list]:  # side by side, one numba thread each (integrate/side_by_side.py)
+        return [[b] for b in side_by_side([lambda c=variants[i][1], p=parts[i]: bifurcation(
+            c, "frequency", freqs, progress=p, **kw) for i in todo])]
 
-    def diagrams(todo: list[int]) -> list[list]:
-        studies = [(PARAMETER_STUDIES[i].parameter, sweeps[PARAMETER_STUDIES[i].key]) for i in todo]
-        return [[b] for b in bifurcations(base, studies, progress=part_b, **kw_b)]
-
-    # side by side, one numba thread each (integrate/side_by_side.py): the as-printed diagram (the longest) in
-    # this thread, the reproduction diagram and then the parameter diagrams in the other; the cache is read and
-    # written here (netCDF/HDF5 is not thread-safe)
-    (printed_bif,), (repro_bif,), diagrams_of = store.batches([
-        ([(f"frequency_bifurcation_{v.replace(' ', '_')}", {"config": c, "values": freqs, **kw})], frequency_diagram(v),
-         BifurcationResult) for v, c in (variants[1], variants[0])] + [
-        ([(f"{st.key}_bifurcation", {"config": base, "parameter": st.parameter, "values": sweeps[st.key], **kw_b})
-          for st in PARAMETER_STUDIES], diagrams, BifurcationResult)], run=side_by_side)
-    bifs: dict[str, BifurcationResult] = {"reproduction": repro_bif[0], "as printed": printed_bif[0]}
-    for st, sec, (bif,) in zip(PARAMETER_STUDIES, study_sections, diagrams_of):
-        par = STUDY_PARAMETERS[st.parameter]
-        w.data(bif, f"{st.key}_bifurcation")
-        fig_bd = w.figure(bif.plot_diagram(title=f"{st.figure} (extension): bifurcation diagram versus {par.label}"),
-                          f"{st.key}_bifurcation")
-        sec["figures"].append({"file": fig_bd, "caption": f"Poincaré samples of x_n (line 1) versus {par.label}"})
-        sec["tables"].append({"title": "regime intervals (bifurcation sweep)", "columns": list(bif.REGIME_COLUMNS),
-                              "rows": bif.regime_rows()})
-    del diagrams_of, bif
-
+    # computed side by side (the cache read and written here: netCDF/HDF5 is not thread-safe), drawn one by one
+    bifs: dict[str, BifurcationResult] = {
+        v: b for (v, _), (b,) in zip(variants, store.batch(
+            [(f"frequency_bifurcation_{v.replace(' ', '_')}", {"config": c, "values": freqs, **kw}) for v, c in variants],
+            diagrams, BifurcationResult))}
     for variant_name, cfg in variants:
         bif = bifs[variant_name]
         tag = variant_name.replace(" ", "_")
