@@ -132,8 +132,10 @@ def test_killed_client_resumes_without_recomputing(serial, tmp_path):
     proc = subprocess.Popen(_cli(path, "--chunk", "2", "--scheduler", "serial"), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 180
-    while time.time() < deadline and proc.poll() is None and done_count(path) < 3:
-        time.sleep(0.02)
+    # killed at the first finished block (a fresh clone's CI once saw the client finish all 12 blocks between
+    # two looks when the test waited for 3, polling every 20 ms)
+    while time.time() < deadline and proc.poll() is None and done_count(path) == 0:
+        time.sleep(0.005)
     os.killpg(proc.pid, signal.SIGKILL)  # kill -9 of the client, mid-run
     proc.wait()
     before = done_count(path)
